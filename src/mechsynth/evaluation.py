@@ -1,0 +1,124 @@
+"""The one data type shared by problems and algorithms: an evaluated population.
+
+A problem turns a population ``X`` (n, d) into an :class:`Evaluation`; an
+algorithm only ever reads an :class:`Evaluation` (objective, constraint values,
+and which constraint columns are *imaginary*).  Neither layer imports the other.
+
+Constraint convention: ``g <= 0`` is satisfied.  NaN in ``g`` means "could not be
+computed" (e.g. a loop that does not close) and counts as violated.  A
+non-finite objective is treated as +inf, so a NaN never wins a comparison.
+
+"Imaginary" constraints (seed 002, Definition 1) are those whose violation means
+the design cannot be built or assembled at all: triangle inequalities and loop
+radicands.  All others, when violated, make a design merely "infeasible"
+(Definition 2).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = ["Evaluation"]
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """Objective and constraint values of a population.
+
+    Parameters
+    ----------
+    f : ndarray, shape (n,)
+        Objective values (minimised).  Non-finite values are replaced by +inf.
+    g : ndarray, shape (n, m)
+        Constraint values, ``g <= 0`` satisfied, NaN violated.
+    imaginary : ndarray of bool, shape (m,)
+        Column mask of the imaginary constraints (Definition 1 of seed 002).
+    """
+
+    f: NDArray[np.float64]
+    g: NDArray[np.float64]
+    imaginary: NDArray[np.bool_]
+    _cache: dict = field(default_factory=dict, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        f = np.asarray(self.f, dtype=float).reshape(-1)
+        f = np.where(np.isfinite(f), f, np.inf)
+        g = np.asarray(self.g, dtype=float)
+        if g.ndim == 1:
+            g = g.reshape(f.shape[0], -1)
+        imag = np.asarray(self.imaginary, dtype=bool).reshape(-1)
+        if g.shape != (f.shape[0], imag.shape[0]):
+            raise ValueError(
+                f"constraint block shape {g.shape} does not match "
+                f"{f.shape[0]} objectives and {imag.shape[0]} constraint kinds"
+            )
+        object.__setattr__(self, "f", f)
+        object.__setattr__(self, "g", g)
+        object.__setattr__(self, "imaginary", imag)
+
+    @property
+    def n(self) -> int:
+        """Number of individuals."""
+        return int(self.f.shape[0])
+
+    @property
+    def violation(self) -> NDArray[np.float64]:
+        """Per-constraint violation ``max(g, 0)``, +inf where g is NaN; shape (n, m)."""
+        v = self._cache.get("violation")
+        if v is None:
+            with np.errstate(invalid="ignore"):
+                v = np.where(np.isnan(self.g), np.inf, np.maximum(self.g, 0.0))
+            self._cache["violation"] = v
+        return v
+
+    @property
+    def n_violated(self) -> NDArray[np.int64]:
+        """Number of violated constraints per individual (seed 002, selection rule 4)."""
+        return np.count_nonzero(self.violation > 0.0, axis=1)
+
+    @property
+    def is_imaginary(self) -> NDArray[np.bool_]:
+        """True for individuals violating an imaginary constraint (Definition 1)."""
+        if not self.imaginary.any():
+            return np.zeros(self.n, dtype=bool)
+        return (self.violation[:, self.imaginary] > 0.0).any(axis=1)
+
+    @property
+    def feasible(self) -> NDArray[np.bool_]:
+        """True where every constraint holds and the objective is finite."""
+        return (self.n_violated == 0) & np.isfinite(self.f)
+
+    @property
+    def is_infeasible(self) -> NDArray[np.bool_]:
+        """Real but infeasible individuals (Definition 2): not imaginary, not feasible."""
+        return ~self.feasible & ~self.is_imaginary
+
+    def total_violation(self, scale: NDArray[np.float64] | None = None) -> NDArray[np.float64]:
+        """Sum of violations per individual, optionally each column divided by ``scale``."""
+        v = self.violation
+        if scale is not None:
+            v = v / np.where(scale > 0, scale, 1.0)
+        return v.sum(axis=1)
+
+    def take(self, idx: NDArray[np.int64] | NDArray[np.bool_]) -> Evaluation:
+        """Rows ``idx`` as a new :class:`Evaluation`."""
+        return Evaluation(self.f[idx], self.g[idx], self.imaginary)
+
+    @staticmethod
+    def where(mask: NDArray[np.bool_], a: Evaluation, b: Evaluation) -> Evaluation:
+        """Row-wise choice: ``a`` where mask, else ``b``."""
+        return Evaluation(
+            np.where(mask, a.f, b.f), np.where(mask[:, None], a.g, b.g), a.imaginary
+        )
+
+    @staticmethod
+    def concat(parts: list[Evaluation]) -> Evaluation:
+        """Stack several evaluations of the same problem."""
+        return Evaluation(
+            np.concatenate([p.f for p in parts]),
+            np.concatenate([p.g for p in parts]),
+            parts[0].imaginary,
+        )

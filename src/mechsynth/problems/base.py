@@ -1,0 +1,180 @@
+"""Problem: a design vector mapped to kinematics, objective and constraint arrays.
+
+A :class:`Problem` knows its named variables and bounds, evaluates a whole
+population at once (``X`` shaped (n, d)) into an
+:class:`~mechsynth.evaluation.Evaluation`, and describes a single design for
+reports (metrics, per-constraint values, generated points).  It knows nothing
+of the algorithm that calls it.
+"""
+
+from __future__ import annotations
+
+import math
+from abc import ABC, abstractmethod
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any, ClassVar, Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ..evaluation import Evaluation
+
+__all__ = ["Constraint", "DesignError", "Problem"]
+
+ConstraintKind = Literal["imaginary", "infeasible"]
+
+
+class DesignError(ValueError):
+    """A design (vector or named mapping) that does not fit the problem."""
+
+
+@dataclass(frozen=True)
+class Constraint:
+    """One column of a problem's constraint block (``g <= 0`` satisfied).
+
+    Attributes
+    ----------
+    name : str
+        Unique identifier, e.g. ``"grashof_order_1"`` or ``"radicand_lower[3]"``.
+    kind : {"imaginary", "infeasible"}
+        Imaginary constraints (triangles, loop radicands) make a design
+        non-buildable when violated (seed 002, Definition 1).
+    equation : str
+        Where it comes from, e.g. ``"seed 000 eq. 6"``.
+    description : str
+        Human-readable meaning, with units.
+    """
+
+    name: str
+    kind: ConstraintKind
+    equation: str
+    description: str
+
+
+class Problem(ABC):
+    """Base class of every synthesis problem.
+
+    Subclasses set :attr:`name`, :attr:`variables`, :attr:`lower`, :attr:`upper`,
+    :attr:`constraints` and implement :meth:`_evaluate` and :meth:`describe`.
+    """
+
+    name: ClassVar[str] = "problem"
+    #: unit of every length in designs, targets and reports ("mm" or "m").
+    length_unit: str = "m"
+    #: batch size used by :meth:`evaluate` (large batches slow down on allocation).
+    chunk_size: int = 512
+
+    variables: tuple[str, ...]
+    lower: NDArray[np.float64]
+    upper: NDArray[np.float64]
+    constraints: tuple[Constraint, ...]
+
+    # ------------------------------------------------------------------ shape
+    @property
+    def dim(self) -> int:
+        """Number of design variables."""
+        return len(self.variables)
+
+    @property
+    def imaginary_mask(self) -> NDArray[np.bool_]:
+        """Column mask of the imaginary constraints."""
+        return np.array([c.kind == "imaginary" for c in self.constraints], dtype=bool)
+
+    @property
+    def constraint_names(self) -> tuple[str, ...]:
+        """Names of the constraint columns, in order."""
+        return tuple(c.name for c in self.constraints)
+
+    # ------------------------------------------------------------- evaluation
+    def evaluate(self, X: ArrayLike) -> Evaluation:
+        """Evaluate a population ``X`` of shape (n, d) (or one design of shape (d,)).
+
+        Large populations are evaluated in chunks of :attr:`chunk_size`.
+        """
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        if X.shape[1] != self.dim:
+            raise DesignError(
+                f"{self.name}: a design has {self.dim} variables, got {X.shape[1]}"
+            )
+        if X.shape[0] <= self.chunk_size:
+            f, g = self._evaluate(X)
+            return Evaluation(f, g, self.imaginary_mask)
+        parts = []
+        for i in range(0, X.shape[0], self.chunk_size):
+            f, g = self._evaluate(X[i : i + self.chunk_size])
+            parts.append(Evaluation(f, g, self.imaginary_mask))
+        return Evaluation.concat(parts)
+
+    @abstractmethod
+    def _evaluate(self, X: NDArray[np.float64]) -> tuple[NDArray, NDArray]:
+        """Return ``(f, g)`` of shapes (n,) and (n, m) for a population."""
+
+    @abstractmethod
+    def describe(self, x: ArrayLike) -> dict[str, Any]:
+        """Everything a report needs about one design (JSON-able).
+
+        Must contain at least ``metrics`` (dict of floats) and ``points`` (dict of
+        lists of [x, y] in :attr:`length_unit`).
+        """
+
+    def settings(self) -> dict[str, Any]:
+        """The JSON-able settings that define this problem instance."""
+        return {}
+
+    # -------------------------------------------------------- named variables
+    def design_dict(self, x: ArrayLike) -> dict[str, float]:
+        """A design vector as ``{variable name: value}``."""
+        x = np.asarray(x, dtype=float).reshape(-1)
+        return {k: float(v) for k, v in zip(self.variables, x, strict=True)}
+
+    def design_vector(self, design: Mapping[str, Any], where: str = "design") -> np.ndarray:
+        """A named design mapping as a vector, with clear errors.
+
+        Raises
+        ------
+        DesignError
+            On a missing, unknown or non-numeric (or non-finite) variable.
+        """
+        if not isinstance(design, Mapping):
+            raise DesignError(
+                f"{where}: expected an object of named variables "
+                f"({', '.join(self.variables[:4])}, ...), got {type(design).__name__}"
+            )
+        unknown = [k for k in design if k not in self.variables]
+        if unknown:
+            raise DesignError(
+                f"{where}: unknown variable(s) {', '.join(map(repr, unknown))} for problem "
+                f"'{self.name}'; allowed: {', '.join(self.variables)}"
+            )
+        missing = [k for k in self.variables if k not in design]
+        if missing:
+            raise DesignError(
+                f"{where}: missing variable(s) {', '.join(missing)} for problem '{self.name}'"
+            )
+        out = np.empty(self.dim)
+        for i, k in enumerate(self.variables):
+            v = design[k]
+            if isinstance(v, bool) or not isinstance(v, int | float):
+                raise DesignError(f"{where}: variable '{k}' must be a number, got {v!r}")
+            if not math.isfinite(float(v)):
+                raise DesignError(f"{where}: variable '{k}' must be finite, got {v!r}")
+            out[i] = float(v)
+        return out
+
+    def constraint_report(self, x: ArrayLike) -> list[dict[str, Any]]:
+        """Per-constraint value, kind and status for one design."""
+        ev = self.evaluate(np.asarray(x, dtype=float)[None, :])
+        rows = []
+        for c, g in zip(self.constraints, ev.g[0], strict=True):
+            rows.append(
+                {
+                    "name": c.name,
+                    "kind": c.kind,
+                    "equation": c.equation,
+                    "description": c.description,
+                    "value": None if not np.isfinite(g) else float(g),
+                    "met": bool(np.isfinite(g) and g <= 0.0),
+                }
+            )
+        return rows
