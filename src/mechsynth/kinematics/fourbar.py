@@ -17,7 +17,9 @@ with absolute angles (seed 002 eqs. 8 and 15, equivalent to seed 000 Annex A
 applied to θ2 − θ1), solved by :func:`~mechsynth.kinematics.loops.solve_trig`.
 The root sign that realises circuit sigma is ``s4 = -sigma`` for θ4 and
 ``s3 = +sigma`` for θ3 (checked against a direct circle intersection in the
-tests).  The radicand ``a² + b² − c²`` of eq. (8) is returned: negative means
+tests); the computation is done in real arithmetic, without trigonometric calls
+on the solved angles (numpy's sin/cos are scalar and dominate otherwise).
+The radicand ``a² + b² − c²`` of eq. (8) is returned: negative means
 the loop does not close at that crank angle (seed 000 eqs. 7–8).
 """
 
@@ -29,7 +31,7 @@ from enum import IntEnum
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .loops import ComplexArray, FloatArray, half_angle_cos_sin, line_intersection, solve_trig
+from .loops import ComplexArray, FloatArray
 
 __all__ = [
     "FourBarPose",
@@ -45,46 +47,80 @@ __all__ = [
 
 @dataclass(frozen=True)
 class FourBarPose:
-    """Solved positions of a four-bar, every field broadcast to (designs, positions).
+    """Solved positions of a four-bar, every array broadcast to (designs, positions).
+
+    Stored in real arithmetic (fast); complex joint positions are properties.
 
     Attributes
     ----------
     theta2, theta3, theta4 : ndarray
-        Crank, coupler and rocker angles (θ3, θ4 raw values in (-2π, 2π]; NaN
-        where not assembled).
-    A, B, C, D : ndarray of complex
-        Joint positions.
+        Crank, coupler and rocker angles.  θ3 and θ4 are the raw values
+        ``2·atan2(·, ·)`` of the Freudenstein solves, in (-2π, 2π]; NaN where
+        not assembled.
+    x0, y0 : ndarray
+        Crank pivot A.
+    bx, by, cx, cy, dx, dy : ndarray
+        B, C and D *relative to A*.
     radicand : ndarray
-        Radicand of the θ4 solve (eq. 7 of seed 000, eq. 59 of seed 002).
-    radicand3 : ndarray
-        Radicand of the θ3 solve (eq. 8 of seed 000).
+        Radicand ``a² + b² − c²`` of the θ4 solve, eq. (8) (seed 000 eq. 7, seed
+        002 eq. 59).  The θ3 solve, eq. (15), has the identical radicand
+        ``2·BD²·(r3² + r4²) − BD⁴ − (r3² − r4²)²`` (16 × squared area of triangle
+        B, C, D), so ``radicand3`` is the same array.
     """
 
     theta2: FloatArray
     theta3: FloatArray
     theta4: FloatArray
-    A: ComplexArray
-    B: ComplexArray
-    C: ComplexArray
-    D: ComplexArray
+    x0: FloatArray
+    y0: FloatArray
+    bx: FloatArray
+    by: FloatArray
+    cx: FloatArray
+    cy: FloatArray
+    dx: FloatArray
+    dy: FloatArray
     radicand: FloatArray
-    radicand3: FloatArray
+
+    @property
+    def radicand3(self) -> FloatArray:
+        """Radicand of the θ3 solve (eq. 15; seed 000 eq. 8) — equal to :attr:`radicand`."""
+        return self.radicand
 
     @property
     def assembled(self) -> np.ndarray:
-        """True where the loop closes (both radicands >= 0 and finite)."""
+        """True where the loop closes (radicand >= 0)."""
         with np.errstate(invalid="ignore"):
-            return (self.radicand >= 0.0) & (self.radicand3 >= 0.0)
+            return self.radicand >= 0.0
+
+    @property
+    def A(self) -> ComplexArray:
+        """Crank ground pivot."""
+        return np.broadcast_to(self.x0 + 1j * self.y0, self.theta2.shape)
+
+    @property
+    def B(self) -> ComplexArray:
+        """Crank–coupler joint."""
+        return (self.x0 + self.bx) + 1j * (self.y0 + self.by)
+
+    @property
+    def C(self) -> ComplexArray:
+        """Coupler–rocker joint."""
+        return (self.x0 + self.cx) + 1j * (self.y0 + self.cy)
+
+    @property
+    def D(self) -> ComplexArray:
+        """Rocker ground pivot."""
+        return np.broadcast_to((self.x0 + self.dx) + 1j * (self.y0 + self.dy), self.theta2.shape)
 
     @property
     def e3(self) -> ComplexArray:
         """Unit vector of the coupler, ``e^{jθ3}`` (no trigonometric call)."""
-        return _unit(self.C - self.B)
+        return _unit((self.cx - self.bx) + 1j * (self.cy - self.by))
 
     @property
     def e4(self) -> ComplexArray:
         """Unit vector of the rocker, ``e^{jθ4}``."""
-        return _unit(self.C - self.D)
+        return _unit((self.cx - self.dx) + 1j * (self.cy - self.dy))
 
 
 def _unit(z: ComplexArray) -> ComplexArray:
@@ -105,6 +141,14 @@ def fourbar_pose(
 ) -> FourBarPose:
     """Position analysis of the four-bar for given crank angles.
 
+    With ``d = D − B = r1·e^{jθ1} − r2·e^{jθ2}`` the loop closure gives eq. (8),
+    ``a4·cos θ4 + b4·sin θ4 + c4 = 0`` with ``a4 = 2·r4·d_x``, ``b4 = 2·r4·d_y``,
+    ``c4 = |d|² + r4² − r3²``, and eq. (15), ``a3 = −2·r3·d_x``, ``b3 = −2·r3·d_y``,
+    ``c3 = |d|² + r3² − r4²``; each is solved as in
+    :func:`~mechsynth.kinematics.loops.solve_trig` with root signs ``−sigma``
+    (θ4) and ``+sigma`` (θ3).  The joint C is formed from the θ4 half-angle
+    without trigonometric calls (only θ2 needs a cos/sin).
+
     Parameters
     ----------
     r1, r2, r3, r4 : array_like
@@ -124,46 +168,64 @@ def fourbar_pose(
         Never raises: non-assemblable positions give NaN angles/points and a
         negative radicand.
     """
-    r1 = np.asarray(r1, dtype=float)
-    r2 = np.asarray(r2, dtype=float)
-    r3 = np.asarray(r3, dtype=float)
-    r4 = np.asarray(r4, dtype=float)
-    theta2 = np.asarray(theta2, dtype=float)
-    sigma = np.asarray(sigma, dtype=float)
-    A = np.asarray(x0, dtype=float) + 1j * np.asarray(y0, dtype=float)
-    g = r1 * np.exp(1j * np.asarray(theta1, dtype=float))  # ground vector A -> D
-    e2 = np.exp(1j * theta2)
-    crank = r2 * e2
-    # d = D - B = g - crank.  Eq. (8): a4 cos θ4 + b4 sin θ4 + c4 = 0.
-    d = g - crank
-    dd = d.real * d.real + d.imag * d.imag
-    a4 = 2.0 * r4 * d.real
-    b4 = 2.0 * r4 * d.imag
-    c4 = dd + r4 * r4 - r3 * r3
-    # Eq. (15): a3 cos θ3 + b3 sin θ3 + c3 = 0 with a3 = -2 r3 d.x, b3 = -2 r3 d.y.
-    a3 = -2.0 * r3 * d.real
-    b3 = -2.0 * r3 * d.imag
-    c3 = dd + r3 * r3 - r4 * r4
-    t4, rad4 = solve_trig(a4, b4, c4, -sigma)
-    t3, rad3 = solve_trig(a3, b3, c3, sigma)
-    B = A + crank
-    D = A + g
-    # Coupler joint from the θ4 solution, trig-free (cos, sin of t4 from the half angle).
-    with np.errstate(invalid="ignore"):
-        root = np.sqrt(rad4)
-    c4c, s4c = half_angle_cos_sin(-b4 - sigma * root, c4 - a4)
-    C = D + r4 * (c4c + 1j * s4c)
-    shape = np.broadcast_shapes(t3.shape, t4.shape, np.shape(A), np.shape(D))
+    f = float
+    r1 = np.asarray(r1, dtype=f)
+    r2 = np.asarray(r2, dtype=f)
+    r3 = np.asarray(r3, dtype=f)
+    r4 = np.asarray(r4, dtype=f)
+    theta1 = np.asarray(theta1, dtype=f)
+    theta2 = np.asarray(theta2, dtype=f)
+    sigma = np.asarray(sigma, dtype=f)
+    gx = r1 * np.cos(theta1)
+    gy = r1 * np.sin(theta1)
+    bx = r2 * np.cos(theta2)
+    by = r2 * np.sin(theta2)
+    dx = gx - bx
+    dy = gy - by
+    dd = dx * dx + dy * dy
+    q = r4 * r4 - r3 * r3
+    k = dd + q  # c4
+    tr4 = 2.0 * r4
+    rad = tr4 * tr4 * dd - k * k
+    bad = rad < 0.0
+    with np.errstate(invalid="ignore", divide="ignore"):
+        # sqrt of the clipped radicand keeps NaN out of arctan2 (whose NaN path is
+        # ~4x slower); non-assembled entries are set to NaN once at the end.
+        sh = sigma * np.sqrt(np.maximum(rad, 0.0))
+        # θ4 = 2·atan2(−b4 − σ·√rad, c4 − a4)
+        y4 = -(tr4 * dy) - sh
+        x4 = k - tr4 * dx
+        # θ3 = 2·atan2(−b3 + σ·√rad, c3 − a3)
+        tr3 = 2.0 * r3
+        y3 = tr3 * dy + sh
+        x3 = (dd - q) + tr3 * dx
+        t4 = 2.0 * np.arctan2(y4, x4)
+        t3 = 2.0 * np.arctan2(y3, x3)
+        x4s = x4 * x4
+        y4s = y4 * y4
+        scale = r4 / (x4s + y4s)
+        cx = gx + (x4s - y4s) * scale
+        cy = gy + 2.0 * x4 * y4 * scale
+    nan = np.nan
+    t4 = np.where(bad, nan, t4)
+    t3 = np.where(bad, nan, t3)
+    cx = np.where(bad, nan, cx)
+    cy = np.where(bad, nan, cy)
+    shape = t4.shape
+    bc = np.broadcast_to
     return FourBarPose(
-        theta2=np.broadcast_to(theta2, shape),
-        theta3=np.broadcast_to(t3, shape),
-        theta4=np.broadcast_to(t4, shape),
-        A=np.broadcast_to(A, shape),
-        B=np.broadcast_to(B, shape),
-        C=np.broadcast_to(C, shape),
-        D=np.broadcast_to(D, shape),
-        radicand=np.broadcast_to(rad4, shape),
-        radicand3=np.broadcast_to(rad3, shape),
+        theta2=bc(theta2, shape),
+        theta3=t3,
+        theta4=t4,
+        x0=bc(np.asarray(x0, dtype=f), shape),
+        y0=bc(np.asarray(y0, dtype=f), shape),
+        bx=bc(bx, shape),
+        by=bc(by, shape),
+        cx=cx,
+        cy=cy,
+        dx=bc(gx, shape),
+        dy=bc(gy, shape),
+        radicand=rad,
     )
 
 
@@ -182,17 +244,28 @@ def icr(pose: FourBarPose) -> tuple[ComplexArray, FloatArray]:
 
     The ICR P13 is the intersection of the crank line A–B with the rocker line
     D–C.  Eqs. 16–17 use ``tan θ2``, ``tan θ4`` and are singular at ±90°; this
-    uses the equivalent cross-product form.
+    uses the equivalent cross-product form: with ``b = B − A``, ``e = C − D``,
+    ``P = A + b·((D − A) × e)/(b × e)``.
 
     Returns
     -------
     point : ndarray of complex
-        The ICR; non-finite where crank and rocker are parallel (ICR at infinity)
-        or where the linkage is not assembled.
+        The ICR; non-finite (inf) where crank and rocker are parallel (ICR at
+        infinity), NaN where the linkage is not assembled.
     cross : ndarray
-        ``(B - A) × (C - D)``; zero means parallel lines.
+        ``(B − A) × (C − D)``; zero means parallel lines.
     """
-    return line_intersection(pose.A, pose.B - pose.A, pose.D, pose.C - pose.D)
+    ex = pose.cx - pose.dx
+    ey = pose.cy - pose.dy
+    cross = pose.bx * ey - pose.by * ex
+    num = pose.dx * ey - pose.dy * ex
+    with np.errstate(invalid="ignore", divide="ignore"):
+        s = num / cross
+        px = pose.x0 + s * pose.bx
+        py = pose.y0 + s * pose.by
+    pt = px + 1j * py
+    pt = np.where(cross == 0.0, complex(np.inf, np.inf), pt)
+    return pt, cross
 
 
 def transmission_angle(r3: ArrayLike, r4: ArrayLike, bd: ArrayLike) -> FloatArray:

@@ -1,0 +1,424 @@
+"""The ``mechsynth`` command line (thin: parses, calls run/study/report, prints).
+
+Bad input of any kind (unknown problem or algorithm, malformed design JSON or
+problem file, out-of-range settings) is reported as one ``error: ...`` line on
+stderr with exit status 2, never a traceback (set ``MECHSYNTH_DEBUG=1`` to see
+one).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import click
+from rich.console import Console
+
+from . import __version__
+from .errors import UserError
+from .problems import PROBLEMS, DesignError, Problem, get_problem
+
+__all__ = ["cli", "main"]
+
+#: default algorithm per built-in problem (the modern default when available).
+DEFAULT_ALGORITHM = {"knee": "lshade", "biped": "lshade", "path": "lshade"}
+
+
+def _console(quiet: bool = False, stderr: bool = False) -> Console:
+    return Console(stderr=stderr, quiet=quiet, highlight=False, soft_wrap=False, width=120)
+
+
+# ----------------------------------------------------------------- building
+def _problem_settings(name: str, **opts: Any) -> dict[str, Any]:
+    """CLI options that apply to a problem, as its constructor settings."""
+    allowed = {
+        "knee": ("length_max", "pivot_box"),
+        "biped": ("length_max",),
+        "path": ("length_max", "pivot_box"),
+    }.get(name, ())
+    out = {}
+    for k, v in opts.items():
+        if v is None:
+            continue
+        if k not in allowed:
+            flag = "--" + k.replace("_", "-")
+            raise UserError(f"option {flag} does not apply to problem '{name}'")
+        out[k] = v
+    return out
+
+
+def build_problem(name: str, **settings: Any) -> Problem:
+    """A built-in problem, with setting errors turned into :class:`UserError`."""
+    if name not in PROBLEMS:
+        raise UserError(
+            f"unknown problem '{name}'; known problems: {', '.join(sorted(PROBLEMS))} "
+            "(or a problem file ending in .toml)"
+        )
+    try:
+        return get_problem(name, **settings)
+    except (TypeError, ValueError) as e:
+        raise UserError(f"problem '{name}': {e}") from None
+
+
+def algorithm_settings(
+    name: str,
+    population: int | None = None,
+    generations: int | None = None,
+    cr: float | None = None,
+    max_evals: int | None = None,
+    max_time: float | None = None,
+) -> dict[str, Any]:
+    """Map the common CLI options onto an algorithm's constructor settings."""
+    from .algorithms.base import Termination
+
+    out: dict[str, Any] = {}
+    if population is not None:
+        out["population"] = population
+    if generations is not None:
+        out["generations"] = generations
+    if cr is not None:
+        if name != "de":
+            raise UserError(f"option --cr applies to the seed-002 DE (--algorithm de), not '{name}'")
+        out["CR"] = cr
+    if max_evals is not None or max_time is not None:
+        if name == "lshade" and max_evals is not None:
+            out["max_evaluations"] = max_evals
+            if max_time is not None:
+                out["termination"] = Termination(max_time=max_time)
+        else:
+            out["termination"] = Termination(max_evaluations=max_evals, max_time=max_time)
+    return out
+
+
+def build_algorithm(name: str, **settings: Any):  # noqa: ANN201 - Algorithm
+    """An algorithm by name, with setting errors turned into :class:`UserError`."""
+    from .algorithms import ALGORITHMS, get_algorithm
+
+    if name not in ALGORITHMS:
+        raise UserError(f"unknown algorithm '{name}'; known algorithms: {', '.join(ALGORITHMS)}")
+    try:
+        return get_algorithm(name, **settings)
+    except (TypeError, ValueError) as e:
+        raise UserError(f"algorithm '{name}': {e}") from None
+
+
+def load_design_file(path: str, problem: Problem) -> dict[str, Any]:
+    """Read a design JSON: a ``{name: value}`` object or a ``result.json`` (its ``design``)."""
+    p = Path(path)
+    try:
+        text = p.read_text()
+    except OSError as e:
+        raise UserError(f"{path}: cannot read design file ({e.strerror})") from None
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise UserError(f"{path}: not valid JSON (line {e.lineno}, column {e.colno}: {e.msg})") \
+            from None
+    if isinstance(data, dict) and "design" in data and isinstance(data["design"], dict):
+        if data.get("problem") not in (None, problem.name):
+            raise UserError(
+                f"{path}: this result is for problem '{data.get('problem')}', not '{problem.name}'"
+            )
+        data = data["design"]
+    try:
+        problem.design_vector(data, where=path)
+    except DesignError as e:
+        raise UserError(str(e)) from None
+    return data
+
+
+# ---------------------------------------------------------------- progress
+class ProgressDisplay:
+    """A progress bar that appears only for runs longer than a second."""
+
+    def __init__(self, console: Console, quiet: bool, label: str) -> None:
+        self.console, self.quiet, self.label = console, quiet, label
+        self.progress: Any = None
+        self.task: Any = None
+        self.t0 = time.perf_counter()
+
+    def __call__(self, info: dict[str, Any]) -> None:
+        if self.quiet:
+            return
+        term = info.get("termination")
+        if term is not None and term.max_generations:
+            total, done, unit = term.max_generations, info["gen"], "gen"
+        elif term is not None and term.max_evaluations:
+            total, done, unit = term.max_evaluations, info["nfev"], "evals"
+        else:
+            total, done, unit = None, info["gen"], "gen"
+        if self.progress is None:
+            if time.perf_counter() - self.t0 < 1.0:
+                return
+            from rich.progress import (
+                BarColumn,
+                MofNCompleteColumn,
+                Progress,
+                TextColumn,
+                TimeElapsedColumn,
+                TimeRemainingColumn,
+            )
+
+            self.progress = Progress(
+                TextColumn(f"{self.label} [{unit}]"),
+                BarColumn(),
+                MofNCompleteColumn(),
+                TimeElapsedColumn(),
+                TimeRemainingColumn(),
+                TextColumn("best feasible {task.fields[best]}"),
+                console=self.console,
+                transient=True,
+            )
+            self.progress.start()
+            self.task = self.progress.add_task("run", total=total, best="—")
+        best = info.get("best_f")
+        best_s = "—" if best is None or best != best else f"{best:.5g}"
+        self.progress.update(self.task, completed=done, best=best_s)
+
+    def close(self) -> None:
+        if self.progress is not None:
+            self.progress.stop()
+
+
+# ----------------------------------------------------------------- commands
+@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, prog_name="mechsynth")
+def cli() -> None:
+    """mechsynth: optimal dimensional synthesis of planar linkages.
+
+    \b
+    Built-in problems:
+      knee   seed 000: Watt I six-bar knee, ICR through six polode points
+      biped  seed 002: eight-bar biped leg, foot through 20 gait points
+      path   four-bar path generation through your own points (--targets CSV)
+    """
+
+
+_problem_options = [
+    click.option("--length-max", type=float, help="Upper bound of every link length."),
+    click.option("--pivot-box", type=float, help="Knee: crank pivot within ±this (mm)."),
+]
+
+
+def _add(options: list) -> Any:
+    def deco(f: Any) -> Any:
+        for o in reversed(options):
+            f = o(f)
+        return f
+
+    return deco
+
+
+@cli.command("run")
+@click.argument("target")
+@click.option("--algorithm", "-a", help="ga | de | lshade (default: lshade).")
+@click.option("--seed", type=int, default=1, show_default=True, help="Random seed.")
+@click.option("--population", type=click.IntRange(min=1), help="Population size.")
+@click.option("--generations", type=click.IntRange(min=0), help="Generation limit.")
+@click.option("--cr", type=click.FloatRange(0, 1), help="DE crossover rate (seed 002).")
+@click.option("--max-evals", type=click.IntRange(min=1), help="Evaluation budget.")
+@click.option("--max-time", type=click.FloatRange(min=0, min_open=True), help="Seconds.")
+@_add(_problem_options)
+@click.option("--targets", type=str, help="Path problem: CSV file of x,y target points.")
+@click.option("--timing", type=str, help="Path problem: prescribed crank angles.")
+@click.option("--unit", type=click.Choice(["mm", "m"]), help="Path problem: length unit of CSV.")
+@click.option("--out", type=click.Path(file_okay=False), help="Output folder.")
+@click.option("--quiet", "-q", is_flag=True, help="No progress display or tables.")
+@click.option("--json", "as_json", is_flag=True, help="Print result.json to stdout.")
+@click.option("--no-plot", is_flag=True, help="Do not write result.png.")
+def run_cmd(target: str, algorithm: str | None, seed: int, population: int | None,
+            generations: int | None, cr: float | None, max_evals: int | None,
+            max_time: float | None, length_max: float | None, pivot_box: float | None,
+            targets: str | None, timing: str | None, unit: str | None, out: str | None,
+            quiet: bool, as_json: bool, no_plot: bool) -> None:
+    """Synthesise a mechanism: TARGET is knee, biped, path, or a problem FILE.toml."""
+    from .run import run, write_json
+
+    console = _console(quiet or as_json)
+    alg_settings_file: dict[str, Any] = {}
+    if target.endswith(".toml"):
+        from .problemfile import load_problem_file
+
+        spec = load_problem_file(target)
+        problem = spec.problem
+        algorithm = algorithm or spec.algorithm
+        alg_settings_file = dict(spec.algorithm_settings)
+        if spec.seed is not None and click.get_current_context().get_parameter_source(
+            "seed"
+        ) == click.core.ParameterSource.DEFAULT:
+            seed = spec.seed
+        out = out or spec.out
+    elif target == "path":
+        from .problemfile import path_problem_from_cli
+
+        if not targets:
+            raise UserError("problem 'path' needs --targets FILE.csv (x,y columns)")
+        problem = path_problem_from_cli(targets, timing=timing, unit=unit,
+                                        **_problem_settings("path", length_max=length_max,
+                                                            pivot_box=pivot_box))
+    else:
+        if targets or timing or unit:
+            raise UserError("--targets/--timing/--unit apply to the 'path' problem only")
+        settings = _problem_settings(target, length_max=length_max, pivot_box=pivot_box)
+        problem = build_problem(target, **settings)
+    algorithm = algorithm or DEFAULT_ALGORITHM.get(problem.name, "lshade")
+    settings = {**alg_settings_file, **algorithm_settings(
+        algorithm, population, generations, cr, max_evals, max_time)}
+    alg = build_algorithm(algorithm, **settings)
+    out_dir = Path(out or f"out/{problem.name}-{alg.name}-seed{seed}")
+    progress = ProgressDisplay(_console(quiet or as_json, stderr=True), quiet or as_json,
+                               f"{problem.name}/{alg.name}")
+    try:
+        result = run(problem, alg, seed=seed, callback=progress)
+    finally:
+        progress.close()
+    data = result.to_dict()
+    write_json(out_dir / "result.json", data)
+    if not no_plot:
+        from .report.plots import plot_report
+
+        plot_report(data["report"], out_dir / "result.png",
+                    title=_title(data), unit=problem.length_unit)
+    if as_json:
+        click.echo(json.dumps(data, indent=2))
+        return
+    from .report.tables import print_result
+
+    print_result(console, data, constraints="all")
+    _print_notes(console, data)
+    console.print(f"wrote {out_dir / 'result.json'}"
+                  + ("" if no_plot else f" and {out_dir / 'result.png'}"))
+
+
+def _title(data: dict[str, Any]) -> str:
+    m = data.get("metrics", {})
+    bits = [f"{data['problem']} / {data.get('algorithm', 'evaluate')}"]
+    if "seed" in data:
+        bits.append(f"seed {data['seed']}")
+    bits.append(f"objective {data['objective']:.4g}" if data.get("objective") is not None
+                else "objective —")
+    if "rms" in m:
+        bits.append(f"RMS {m['rms']:.4g} {data.get('length_unit', '')}")
+    bits.append("feasible" if data.get("feasible") else "NOT feasible")
+    return ", ".join(bits)
+
+
+def _print_notes(console: Console, data: dict[str, Any]) -> None:
+    for note in (data.get("report", {}) or {}).get("notes", []) or []:
+        console.print(f"note: {note}")
+    if not data.get("feasible"):
+        console.print("[red]The best design found violates constraints (listed above).[/red]")
+
+
+@cli.command("evaluate")
+@click.argument("problem_name", metavar="PROBLEM")
+@click.option("--design", "design_file", required=True, type=str,
+              help="JSON file: {name: value} or a result.json.")
+@_add(_problem_options)
+@click.option("--json", "as_json", is_flag=True, help="Print the evaluation as JSON.")
+@click.option("--plot", type=click.Path(dir_okay=False), help="Write the picture to this PNG.")
+def evaluate_cmd(problem_name: str, design_file: str, length_max: float | None,
+                 pivot_box: float | None, as_json: bool, plot: str | None) -> None:
+    """Evaluate a given design (named variables) and print its report."""
+    from .run import evaluate_design
+
+    problem = build_problem(problem_name, **_problem_settings(
+        problem_name, length_max=length_max, pivot_box=pivot_box))
+    design = load_design_file(design_file, problem)
+    data = evaluate_design(problem, design)
+    if plot:
+        from .report.plots import plot_report
+
+        plot_report(data["report"], plot, title=_title(data), unit=problem.length_unit)
+    if as_json:
+        click.echo(json.dumps(data, indent=2))
+        return
+    from .report.tables import print_result
+
+    console = _console()
+    print_result(console, data)
+    _print_notes(console, data)
+
+
+@cli.command("verify")
+@click.argument("problem_name", metavar="PROBLEM", type=click.Choice(["knee", "biped"]))
+@click.option("--json", "as_json", is_flag=True, help="Print the re-evaluation as JSON.")
+def verify_cmd(problem_name: str, as_json: bool) -> None:
+    """Re-evaluate the paper's published design(s) and say what reproduces."""
+    from .report.verify import print_verify_biped, print_verify_knee
+    from .run import jsonable
+
+    if problem_name == "knee":
+        from .problems.knee import verify_published
+
+        data = jsonable(verify_published())
+        printer = print_verify_knee
+    else:
+        from .problems.biped import verify_published
+
+        data = jsonable(verify_published())
+        printer = print_verify_biped
+    if as_json:
+        click.echo(json.dumps(data, indent=2))
+        return
+    printer(_console(), data)
+
+
+@cli.command("example")
+@click.argument("name")
+def example_cmd(name: str) -> None:
+    """Print a built-in problem file (knee, biped, path) to stdout."""
+    from .problemfile import example_text
+
+    click.echo(example_text(name), nl=False)
+
+
+def _register_optional() -> None:
+    """Attach command groups that live in their own layers (studies, fronts)."""
+    try:
+        from .study.cli import runs_group, study_command
+    except ImportError:  # pragma: no cover - study layer missing
+        return
+    cli.add_command(study_command, "study")
+    cli.add_command(runs_group, "runs")
+
+
+_register_optional()
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point: run the CLI, turning bad input into one error line and exit 2."""
+    debug = bool(os.environ.get("MECHSYNTH_DEBUG"))
+    try:
+        cli.main(args=argv, prog_name="mechsynth", standalone_mode=False)
+    except click.exceptions.Abort:
+        click.echo("aborted", err=True)
+        return 130
+    except click.exceptions.Exit as e:
+        return int(e.exit_code or 0)
+    except click.ClickException as e:
+        e.show()
+        return int(e.exit_code)
+    except KeyboardInterrupt:
+        click.echo("interrupted", err=True)
+        return 130
+    except (UserError, DesignError) as e:
+        if debug:
+            raise
+        click.echo(f"error: {e}", err=True)
+        return 2
+    except (ValueError, KeyError, OSError) as e:
+        if debug:
+            raise
+        msg = e.args[0] if isinstance(e, KeyError) and e.args else str(e)
+        click.echo(f"error: {msg}", err=True)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

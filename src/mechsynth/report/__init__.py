@@ -1,0 +1,1 @@
+"""Reports: plots, terminal tables, exports (sit above problems, algorithms and runs)."""

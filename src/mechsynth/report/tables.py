@@ -1,0 +1,118 @@
+"""Terminal tables (rich) for run results, design evaluations and constraint reports."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+from rich.console import Console
+from rich.table import Table
+
+__all__ = ["fmt", "print_constraints", "print_points", "print_result", "table_from_rows"]
+
+
+def fmt(v: Any, digits: int = 6) -> str:
+    """Compact number formatting; None/NaN shown as '—'."""
+    if v is None:
+        return "—"
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        if not math.isfinite(v):
+            return "—" if math.isnan(v) else ("inf" if v > 0 else "-inf")
+        if v != 0 and (abs(v) < 1e-3 or abs(v) >= 1e6):
+            return f"{v:.{digits - 2}e}"
+        return f"{v:.{digits}g}"
+    return str(v)
+
+
+def table_from_rows(
+    title: str, columns: Sequence[str], rows: Sequence[Sequence[Any]], justify_right: bool = True
+) -> Table:
+    """A rich table from plain rows (values formatted with :func:`fmt`)."""
+    t = Table(title=title, title_justify="left", header_style="bold")
+    for i, c in enumerate(columns):
+        t.add_column(c, justify="right" if (justify_right and i > 0) else "left")
+    for r in rows:
+        t.add_row(*(fmt(v) for v in r))
+    return t
+
+
+def print_points(console: Console, report: Mapping[str, Any], unit: str) -> None:
+    """Targets, generated points and their distances."""
+    pts = report.get("points", {}) or {}
+    tg, gen = pts.get("targets") or [], pts.get("generated") or []
+    if not tg:
+        return
+    rows = []
+    for i, t in enumerate(tg):
+        g = gen[i] if i < len(gen) else [None, None]
+        d = None
+        if None not in g and None not in t:
+            d = math.hypot(g[0] - t[0], g[1] - t[1])
+        rows.append([i + 1, t[0], t[1], g[0], g[1], d])
+    console.print(
+        table_from_rows(
+            "Precision points",
+            ["#", f"x target [{unit}]", f"y target [{unit}]", f"x gen [{unit}]",
+             f"y gen [{unit}]", f"distance [{unit}]"],
+            rows,
+        )
+    )
+
+
+def print_constraints(console: Console, constraints: Sequence[Mapping[str, Any]],
+                      only_violated: bool = False) -> None:
+    """Each constraint: its value (g <= 0 met), kind, source, met or not."""
+    rows = []
+    for c in constraints:
+        if only_violated and c.get("met"):
+            continue
+        rows.append([c["name"], c.get("kind", ""), c.get("equation", ""), c.get("value"),
+                     "met" if c.get("met") else "VIOLATED"])
+    n_bad = sum(1 for c in constraints if not c.get("met"))
+    title = f"Constraints (g <= 0 met): {len(constraints) - n_bad} met, {n_bad} violated"
+    t = Table(title=title, title_justify="left", header_style="bold")
+    for col in ("constraint", "kind", "source", "g", "status"):
+        t.add_column(col, justify="right" if col == "g" else "left")
+    for r in rows:
+        style = None if r[-1] == "met" else "red"
+        t.add_row(*(fmt(v) for v in r), style=style)
+    console.print(t)
+
+
+def print_result(console: Console, res: Mapping[str, Any], constraints: str = "all") -> None:
+    """The result of a run or an evaluation: summary, design, metrics, points, constraints.
+
+    Parameters
+    ----------
+    constraints : {"all", "violated", "none"}
+    """
+    unit = res.get("length_unit", "")
+    head = [("problem", res.get("problem"))]
+    if "algorithm" in res:
+        head += [("algorithm", res.get("algorithm")), ("seed", res.get("seed"))]
+    head += [
+        ("objective", res.get("objective")),
+        ("feasible", res.get("feasible")),
+        ("imaginary", res.get("imaginary")),
+        ("constraints violated", res.get("n_violated")),
+    ]
+    if "evaluations" in res:
+        head += [("evaluations", res.get("evaluations")), ("generations", res.get("generations")),
+                 ("wall time [s]", res.get("wall_time")), ("stopped", res.get("message"))]
+    if "within_bounds" in res:
+        head.append(("within bounds", res.get("within_bounds")))
+    console.print(table_from_rows("Result", ["", "value"], head))
+    design = res.get("design", {})
+    console.print(table_from_rows("Design", ["variable", "value"], list(design.items())))
+    metrics = res.get("metrics", {})
+    if metrics:
+        console.print(table_from_rows("Metrics", ["metric", "value"], list(metrics.items())))
+    print_points(console, res.get("report", {}), unit)
+    if constraints != "none":
+        print_constraints(console, res.get("constraints", []),
+                          only_violated=constraints == "violated")

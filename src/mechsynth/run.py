@@ -1,0 +1,184 @@
+"""One run: a problem, an algorithm and a seed give a JSON-able :class:`RunResult`.
+
+This is the layer above problems and algorithms: it is the only place that
+knows both, and it records everything needed to reproduce a run (mechsynth
+version, problem and algorithm settings, seed).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import platform
+import tempfile
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import __version__
+from .algorithms.base import Algorithm, Callback, OptimizeResult
+from .problems.base import Problem
+
+__all__ = ["RunResult", "evaluate_design", "jsonable", "run", "write_json"]
+
+SCHEMA = "mechsynth.result/1"
+
+
+def jsonable(obj: Any) -> Any:
+    """Recursively convert numpy scalars/arrays and non-finite floats to JSON-safe values.
+
+    Non-finite floats become ``None`` (JSON has no NaN/inf).
+    """
+    if isinstance(obj, dict):
+        return {str(k): jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return jsonable(obj.tolist())
+    if isinstance(obj, np.bool_ | bool):
+        return bool(obj)
+    if isinstance(obj, np.integer):
+        return int(obj)
+    if isinstance(obj, np.floating | float):
+        v = float(obj)
+        return v if math.isfinite(v) else None
+    if isinstance(obj, complex | np.complexfloating):
+        return [jsonable(obj.real), jsonable(obj.imag)]
+    return obj
+
+
+def write_json(path: str | os.PathLike[str], data: Any) -> None:
+    """Write JSON atomically (temporary file + rename): a killed run leaves no half file."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w") as fh:
+            json.dump(jsonable(data), fh, indent=2, allow_nan=False)
+            fh.write("\n")
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+@dataclass
+class RunResult:
+    """Everything one run produced, with what is needed to reproduce it."""
+
+    problem: str
+    algorithm: str
+    seed: int | None
+    spawn_key: list[int]
+    problem_settings: dict[str, Any]
+    algorithm_settings: dict[str, Any]
+    design: dict[str, float]
+    objective: float
+    feasible: bool
+    imaginary: bool
+    n_violated: int
+    metrics: dict[str, Any]
+    constraints: list[dict[str, Any]]
+    report: dict[str, Any]
+    evaluations: int
+    generations: int
+    wall_time: float
+    message: str
+    history: list[dict[str, float]] = field(default_factory=list)
+    algorithm_extra: dict[str, Any] = field(default_factory=dict)
+    length_unit: str = "m"
+    version: str = __version__
+    schema: str = SCHEMA
+    environment: dict[str, str] = field(
+        default_factory=lambda: {
+            "python": platform.python_version(),
+            "numpy": np.__version__,
+            "platform": platform.platform(),
+        }
+    )
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-able dict (the ``result.json`` layout)."""
+        return jsonable(asdict(self))
+
+
+def _describe(problem: Problem, x: np.ndarray) -> dict[str, Any]:
+    rep = jsonable(problem.describe(x))
+    rep.setdefault("constraints", jsonable(problem.constraint_report(x)))
+    return rep
+
+
+def run(
+    problem: Problem,
+    algorithm: Algorithm,
+    seed: int | np.random.SeedSequence | None = None,
+    callback: Callback | None = None,
+) -> RunResult:
+    """Run ``algorithm`` on ``problem`` from ``seed`` and describe the best design.
+
+    An int seed is turned into ``numpy.random.SeedSequence(seed)``; a study passes
+    spawned SeedSequences.  The same seed and settings give bit-identical results.
+    The result records ``seed`` (the root entropy) and ``spawn_key``.
+    """
+    ss = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(seed)
+    res: OptimizeResult = algorithm.minimize(problem, seed=ss, callback=callback)
+    return result_from(problem, algorithm, ss, res)
+
+
+def result_from(
+    problem: Problem, algorithm: Algorithm, ss: np.random.SeedSequence, res: OptimizeResult
+) -> RunResult:
+    """Build a :class:`RunResult` from an :class:`OptimizeResult`."""
+    ev = res.evaluation
+    rep = _describe(problem, res.x)
+    entropy = ss.entropy
+    return RunResult(
+        problem=problem.name,
+        algorithm=algorithm.name,
+        seed=int(entropy) if isinstance(entropy, int) else None,
+        spawn_key=[int(k) for k in ss.spawn_key],
+        problem_settings=jsonable(problem.settings()),
+        algorithm_settings=jsonable(algorithm.settings()),
+        design=problem.design_dict(res.x),
+        objective=float(res.f),
+        feasible=bool(ev.feasible[0]),
+        imaginary=bool(ev.is_imaginary[0]),
+        n_violated=int(ev.n_violated[0]),
+        metrics=rep.get("metrics", {}),
+        constraints=rep.get("constraints", []),
+        report=rep,
+        evaluations=int(res.nfev),
+        generations=int(res.nit),
+        wall_time=float(res.wall_time),
+        message=res.message,
+        history=jsonable(res.history),
+        algorithm_extra=jsonable(res.extra),
+        length_unit=problem.length_unit,
+    )
+
+
+def evaluate_design(problem: Problem, design: dict[str, Any]) -> dict[str, Any]:
+    """Evaluate one named design: objective, feasibility, metrics, constraints, report."""
+    x = problem.design_vector(design)
+    ev = problem.evaluate(x[None, :])
+    rep = _describe(problem, x)
+    return jsonable(
+        {
+            "problem": problem.name,
+            "problem_settings": problem.settings(),
+            "version": __version__,
+            "design": problem.design_dict(x),
+            "objective": float(ev.f[0]),
+            "feasible": bool(ev.feasible[0]),
+            "imaginary": bool(ev.is_imaginary[0]),
+            "n_violated": int(ev.n_violated[0]),
+            "within_bounds": bool(np.all((x >= problem.lower) & (x <= problem.upper))),
+            "metrics": rep.get("metrics", {}),
+            "constraints": rep.get("constraints", []),
+            "report": rep,
+            "length_unit": problem.length_unit,
+        }
+    )
