@@ -82,7 +82,7 @@ def algorithm_settings(
         out["generations"] = generations
     if cr is not None:
         if name != "de":
-            raise UserError(f"option --cr applies to the seed-002 DE (--algorithm de), not '{name}'")
+            raise UserError(f"option --cr applies to --algorithm de (seed 002), not {name!r}")
         out["CR"] = cr
     if max_evals is not None or max_time is not None:
         if name == "lshade" and max_evals is not None:
@@ -94,7 +94,7 @@ def algorithm_settings(
     return out
 
 
-def build_algorithm(name: str, **settings: Any):  # noqa: ANN201 - Algorithm
+def build_algorithm(name: str, **settings: Any):
     """An algorithm by name, with setting errors turned into :class:`UserError`."""
     from .algorithms import ALGORITHMS, get_algorithm
 
