@@ -77,20 +77,20 @@ def algorithm_settings(
 
     out: dict[str, Any] = {}
     if population is not None:
-        out["population"] = population
+        out["pop_size"] = population
     if generations is not None:
-        out["generations"] = generations
+        out["max_generations" if name == "lshade" else "generations"] = generations
     if cr is not None:
         if name != "de":
             raise UserError(f"option --cr applies to --algorithm de (seed 002), not {name!r}")
-        out["CR"] = cr
-    if max_evals is not None or max_time is not None:
-        if name == "lshade" and max_evals is not None:
+        out["cr"] = cr
+    if name == "lshade":
+        if max_evals is not None:
             out["max_evaluations"] = max_evals
-            if max_time is not None:
-                out["termination"] = Termination(max_time=max_time)
-        else:
-            out["termination"] = Termination(max_evaluations=max_evals, max_time=max_time)
+        if max_time is not None:
+            out["max_time"] = max_time
+    elif max_evals is not None or max_time is not None:
+        out["termination"] = Termination(max_evaluations=max_evals, max_time=max_time)
     return out
 
 

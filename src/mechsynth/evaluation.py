@@ -77,19 +77,33 @@ class Evaluation:
     @property
     def n_violated(self) -> NDArray[np.int64]:
         """Number of violated constraints per individual (seed 002, selection rule 4)."""
-        return np.count_nonzero(self.violation > 0.0, axis=1)
+        v = self._cache.get("n_violated")
+        if v is None:
+            v = self._cache["n_violated"] = np.count_nonzero(self.violation > 0.0, axis=1)
+        return v
 
     @property
     def is_imaginary(self) -> NDArray[np.bool_]:
-        """True for individuals violating an imaginary constraint (Definition 1)."""
-        if not self.imaginary.any():
-            return np.zeros(self.n, dtype=bool)
-        return (self.violation[:, self.imaginary] > 0.0).any(axis=1)
+        """True for individuals violating an imaginary constraint (Definition 1).
+
+        An individual whose objective could not be computed (non-finite f) is
+        imaginary too: it is not a real design, whatever its constraint values.
+        """
+        v = self._cache.get("is_imaginary")
+        if v is None:
+            v = ~np.isfinite(self.f)
+            if self.imaginary.any():
+                v = v | (self.violation[:, self.imaginary] > 0.0).any(axis=1)
+            self._cache["is_imaginary"] = v
+        return v
 
     @property
     def feasible(self) -> NDArray[np.bool_]:
         """True where every constraint holds and the objective is finite."""
-        return (self.n_violated == 0) & np.isfinite(self.f)
+        v = self._cache.get("feasible")
+        if v is None:
+            v = self._cache["feasible"] = (self.n_violated == 0) & np.isfinite(self.f)
+        return v
 
     @property
     def is_infeasible(self) -> NDArray[np.bool_]:
@@ -101,7 +115,7 @@ class Evaluation:
         v = self.violation
         if scale is not None:
             v = v / np.where(scale > 0, scale, 1.0)
-        return v.sum(axis=1)
+        return v.sum(axis=1) + np.where(np.isfinite(self.f), 0.0, np.inf)
 
     def take(self, idx: NDArray[np.int64] | NDArray[np.bool_]) -> Evaluation:
         """Rows ``idx`` as a new :class:`Evaluation`."""
