@@ -394,7 +394,9 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point: run the CLI, turning bad input into one error line and exit 2."""
     debug = bool(os.environ.get("MECHSYNTH_DEBUG"))
     try:
-        cli.main(args=argv, prog_name="mechsynth", standalone_mode=False)
+        rc = cli.main(args=argv, prog_name="mechsynth", standalone_mode=False)
+        if isinstance(rc, int):
+            return rc
     except click.exceptions.Abort:
         click.echo("aborted", err=True)
         return 130

@@ -1,0 +1,69 @@
+"""Studies: grids of runs, executed serially, on local processes or on Dask, kept in SQLite.
+
+>>> from mechsynth.study import preset, run_study, write_report
+>>> spec = preset("cr-sweep")                      # or load_study("my-study.toml")
+>>> outcome = run_study(spec, out="cr-sweep")      # doctest: +SKIP
+>>> write_report(spec, out="cr-sweep")             # doctest: +SKIP
+
+Modules: :mod:`~mechsynth.study.spec` (definition, TOML, presets, seeds),
+:mod:`~mechsynth.study.executors` (serial / processes / Dask),
+:mod:`~mechsynth.study.store` (SQLite), :mod:`~mechsynth.study.stats`
+(per-cell statistics, tables, box plot), :mod:`~mechsynth.study.runner`
+(the driver), :mod:`~mechsynth.study.cli` (``mechsynth study``, ``mechsynth runs``).
+"""
+
+from .executors import (
+    DaskExecutor,
+    Executor,
+    ExecutorError,
+    ProcessExecutor,
+    SerialExecutor,
+    TaskError,
+    make_executor,
+)
+from .runner import StudyOutcome, plan_tasks, run_study, write_report
+from .spec import (
+    PRESETS,
+    AlgorithmSpec,
+    Cell,
+    ProblemSpec,
+    StudySpec,
+    apply_overrides,
+    load_study,
+    parse_study,
+    preset,
+    run_seed,
+)
+from .stats import study_tables
+from .store import Store, StoreMismatch, load_runs
+from .task import RunTask, execute_task
+
+__all__ = [
+    "PRESETS",
+    "AlgorithmSpec",
+    "Cell",
+    "DaskExecutor",
+    "Executor",
+    "ExecutorError",
+    "ProblemSpec",
+    "ProcessExecutor",
+    "RunTask",
+    "SerialExecutor",
+    "Store",
+    "StoreMismatch",
+    "StudyOutcome",
+    "StudySpec",
+    "TaskError",
+    "apply_overrides",
+    "execute_task",
+    "load_runs",
+    "load_study",
+    "make_executor",
+    "parse_study",
+    "plan_tasks",
+    "preset",
+    "run_seed",
+    "run_study",
+    "study_tables",
+    "write_report",
+]
