@@ -17,6 +17,7 @@ from typing import Any
 
 import click
 from rich.console import Console
+from rich.markup import escape
 
 from . import __version__
 from .errors import UserError
@@ -266,7 +267,10 @@ def run_cmd(target: str, algorithm: str | None, seed: int, population: int | Non
         settings = _problem_settings(target, length_max=length_max, pivot_box=pivot_box)
         problem = build_problem(target, **settings)
     algorithm = algorithm or DEFAULT_ALGORITHM.get(problem.name, "lshade")
-    settings = {**alg_settings_file, **algorithm_settings(
+    from .presets import paper_settings
+
+    settings = {**paper_settings(problem.name, algorithm, problem.dim),
+                **alg_settings_file, **algorithm_settings(
         algorithm, population, generations, cr, max_evals, max_time)}
     alg = build_algorithm(algorithm, **settings)
     out_dir = Path(out or f"out/{problem.name}-{alg.name}-seed{seed}")
@@ -309,7 +313,7 @@ def _title(data: dict[str, Any]) -> str:
 
 def _print_notes(console: Console, data: dict[str, Any]) -> None:
     for note in (data.get("report", {}) or {}).get("notes", []) or []:
-        console.print(f"note: {note}")
+        console.print(f"note: {escape(str(note))}")
     if not data.get("feasible"):
         console.print("[red]The best design found violates constraints (listed above).[/red]")
 

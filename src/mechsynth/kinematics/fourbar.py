@@ -199,6 +199,17 @@ def fourbar_pose(
         tr3 = 2.0 * r3
         y3 = tr3 * dy + sh
         x3 = (dd - q) + tr3 * dx
+        # The half-angle pair (y, x) = (−b + s·√rad, c − a) degenerates to (0, 0)
+        # when the other root is t = π (c = a) and cancels near it; the same
+        # root is (a + c, −b − s·√rad) (product of the roots): use the larger pair.
+        y4b = k + tr4 * dx  # a4 + c4
+        x4b = sh - tr4 * dy  # −b4 + σ·√rad (the θ4 root sign is −σ)
+        swap4 = x4b * x4b + y4b * y4b > x4 * x4 + y4 * y4
+        x4, y4 = np.where(swap4, x4b, x4), np.where(swap4, y4b, y4)
+        y3b = (dd - q) - tr3 * dx  # a3 + c3
+        x3b = tr3 * dy - sh  # −b3 − σ·√rad
+        swap3 = x3b * x3b + y3b * y3b > x3 * x3 + y3 * y3
+        x3, y3 = np.where(swap3, x3b, x3), np.where(swap3, y3b, y3)
         t4 = 2.0 * np.arctan2(y4, x4)
         t3 = 2.0 * np.arctan2(y3, x3)
         x4s = x4 * x4
@@ -263,7 +274,7 @@ def icr(pose: FourBarPose) -> tuple[ComplexArray, FloatArray]:
         s = num / cross
         px = pose.x0 + s * pose.bx
         py = pose.y0 + s * pose.by
-    pt = px + 1j * py
+        pt = px + 1j * py
     pt = np.where(cross == 0.0, complex(np.inf, np.inf), pt)
     return pt, cross
 

@@ -52,6 +52,14 @@ def solve_trig(
     radicand : ndarray
         ``a² + b² - c²``; negative means the loop cannot close (eq. 7-8 of seed
         000, eq. 59 of seed 002).
+
+    Notes
+    -----
+    This is the papers' raw formula, kept literally because seed 002's
+    constraints read raw angle values (e.g. μ5 = θ12 − θ11 + 2π).  When the
+    *other* root is t = π (``c = a``) the pair passed to atan2 degenerates to
+    (0, 0); :func:`~mechsynth.kinematics.fourbar.fourbar_pose` switches to the
+    equivalent product-of-roots pair there, this function does not.
     """
     a = np.asarray(a, dtype=float)
     b = np.asarray(b, dtype=float)
@@ -119,9 +127,8 @@ def line_intersection(
     """Intersection of the lines ``p1 + s·d1`` and ``p2 + u·d2`` (cross-product form).
 
     Returns the point and the cross product ``d1 × d2``; where the lines are
-    parallel (cross = 0) the point is complex infinity-free NaN-free
-    ``inf + inf j``-like: both coordinates are ``±inf`` or NaN, never a
-    ``ZeroDivisionError``.  Callers test ``np.isfinite``.
+    parallel (cross = 0) the point is ``inf + inf·j`` (a point at infinity),
+    never a ``ZeroDivisionError``.  Callers test ``np.isfinite``.
     """
     p1 = np.asarray(p1, dtype=complex)
     p2 = np.asarray(p2, dtype=complex)

@@ -7,6 +7,7 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 __all__ = ["fmt", "print_constraints", "print_points", "print_result", "table_from_rows"]
@@ -33,11 +34,11 @@ def table_from_rows(
     title: str, columns: Sequence[str], rows: Sequence[Sequence[Any]], justify_right: bool = True
 ) -> Table:
     """A rich table from plain rows (values formatted with :func:`fmt`)."""
-    t = Table(title=title, title_justify="left", header_style="bold")
+    t = Table(title=escape(title), title_justify="left", header_style="bold")
     for i, c in enumerate(columns):
-        t.add_column(c, justify="right" if (justify_right and i > 0) else "left")
+        t.add_column(escape(c), justify="right" if (justify_right and i > 0) else "left")
     for r in rows:
-        t.add_row(*(fmt(v) for v in r))
+        t.add_row(*(escape(fmt(v)) for v in r))
     return t
 
 
@@ -80,7 +81,7 @@ def print_constraints(console: Console, constraints: Sequence[Mapping[str, Any]]
         t.add_column(col, justify="right" if col == "g" else "left")
     for r in rows:
         style = None if r[-1] == "met" else "red"
-        t.add_row(*(fmt(v) for v in r), style=style)
+        t.add_row(*(escape(fmt(v)) for v in r), style=style)
     console.print(t)
 
 

@@ -51,6 +51,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import UserError
+from ..presets import paper_settings
 
 __all__ = [
     "PRESETS",
@@ -612,7 +613,7 @@ PRESETS: dict[str, dict[str, Any]] = {
         "seeds": 3,
         "root_seed": 2021,
         "problems": [{"name": "knee"}],
-        "algorithms": [{"name": "ga"}],
+        "algorithms": [{"name": "ga", "settings": paper_settings("knee", "ga")}],
     },
 }
 

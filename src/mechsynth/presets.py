@@ -1,0 +1,32 @@
+"""The seed papers' own algorithm settings, for the problems they were published with.
+
+The algorithms never learn which problem they solve, so settings that the
+papers tie to a problem (seed 000's Table 2 bit counts) are attached here, in
+the layer that knows both.  Everything else the papers specify is already the
+algorithms' default (seed 000 Table 3 for ``ga``; seed 002 section 5.1 for ``de``).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+__all__ = ["paper_settings"]
+
+
+def paper_settings(problem: str, algorithm: str, dim: int | None = None) -> dict[str, Any]:
+    """Default settings of ``algorithm`` for ``problem`` as the seed paper used them.
+
+    Parameters
+    ----------
+    problem, algorithm : str
+        Registry names.
+    dim : int, optional
+        The problem's number of variables; paper settings that depend on the
+        design vector (bit counts) are only given when it matches.
+    """
+    if problem == "knee" and algorithm == "ga":
+        from .problems.knee_data import TABLE2_BITS
+
+        if dim is None or dim == len(TABLE2_BITS):
+            return {"nbits": list(TABLE2_BITS)}
+    return {}

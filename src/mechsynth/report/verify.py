@@ -1,0 +1,77 @@
+"""Terminal reports of ``mechsynth verify``: the published designs re-evaluated."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+from rich.console import Console
+from rich.markup import escape
+
+from .tables import fmt, print_constraints, table_from_rows
+
+__all__ = ["print_verify_biped", "print_verify_knee"]
+
+
+def print_verify_knee(console: Console, d: Mapping[str, Any]) -> None:
+    """Seed 000: Table 4's design against Tables 1 and 5."""
+    console.print("[bold]Seed 000 (knee): Table 4's published design re-evaluated[/bold]")
+    console.print(table_from_rows("Table 4 design", ["variable", "value"],
+                                  list(d["design"].items())))
+    for k, v in (d.get("notes") or {}).items():
+        console.print(f"note ({k}): {escape(str(v))}")
+    rows = []
+    for p in d["points"]:
+        c = p["circuits"]
+        rows.append([
+            p["point"], p["target"][0], p["target"][1], p["table5"][0], p["table5"][1],
+            p["table5_distance"], c["+1"]["distance"], c["-1"]["distance"], p["better_circuit"],
+        ])
+    console.print(table_from_rows(
+        "Closest ICR over a whole crank turn, per target (mm)",
+        ["pt", "Table 1 x", "Table 1 y", "Table 5 x", "Table 5 y", "T5→T1",
+         "σ=+1 dist", "σ=−1 dist", "better σ"], rows))
+    summary = [
+        ("RMS, better circuit per point [mm]", d["rms_best_circuit_mm"]),
+        ("RMS, σ = +1 [mm]", d["rms_by_circuit_mm"]["+1"]),
+        ("RMS, σ = −1 [mm]", d["rms_by_circuit_mm"]["-1"]),
+        ("Table 5 vs Table 1 RMS [mm]", d["table5_rms_mm"]),
+        (f"eq. 19 for Table 5 (n_i = {d['n_individuals']})", d["table5_eq19"]),
+        ("printed error (Table 4)", d["printed_error"]),
+        ("RMS implied by the printed error [mm]", d["printed_error_implied_rms_mm"]),
+        ("transmission angle μ, eq. 6 [deg]", d["transmission_angle_deg"]),
+        ("meets eq. 6 (45° ≤ μ ≤ 135°)", d["meets_eq6"]),
+        ("flexion miss at point 1 [deg]", d["flexion_at_inactive_joints"]["point1_miss_deg"]),
+        ("flexion miss at point 6 [deg]", d["flexion_at_inactive_joints"]["point6_miss_deg"]),
+        ("eqs. 13–14 literal reading met", d["literal_eq13_14_both_met"]),
+    ]
+    for c in d.get("collinear_crank_angles", []):
+        summary.append((f"A, B, E collinear ({c['kind']}) at θ2 [rad]", c["theta2"]))
+    console.print(table_from_rows("What the published numbers say", ["", "value"], summary))
+    if d.get("constraint_report_at_closest_icr"):
+        print_constraints(console, d["constraint_report_at_closest_icr"], only_violated=True)
+    console.print(f"[bold]Conclusion:[/bold] {escape(d['conclusion'])}")
+
+
+def print_verify_biped(console: Console, d: Mapping[str, Any]) -> None:
+    """Seed 002: every Table 6 design against Tables 4 and 5."""
+    console.print("[bold]Seed 002 (biped): Table 6's published designs re-evaluated[/bold]")
+    rows = []
+    for c in d["cases"]:
+        rows.append([
+            c["label"], c["published"]["J"], c["recomputed"]["J"], c["relative_error_J"],
+            c["published"]["d_mean"], c["recomputed"]["d_mean"],
+            c["published"]["d_std"], c["recomputed"]["d_std"],
+            "yes" if c["reproduced"] else "NO", c["status"], c.get("max_violation"),
+        ])
+    console.print(table_from_rows(
+        "Tables 4/5 published vs recomputed from Table 6",
+        ["case", "J pub [m²]", "J ours [m²]", "rel. err", "d̄ pub [m]", "d̄ ours [m]",
+         "σd pub", "σd ours", "reproduced", "constraints", "max viol."], rows))
+    for c in d["cases"]:
+        for note in c.get("notes", []) or []:
+            console.print(f"note ({c['label']}): {escape(note)}")
+    if d.get("conclusion"):
+        console.print(f"[bold]Conclusion:[/bold] {escape(d['conclusion'])}")
+    elif d.get("summary"):
+        console.print(f"[bold]Summary:[/bold] {escape(fmt(d['summary']))}")
