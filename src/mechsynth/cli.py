@@ -30,7 +30,7 @@ DEFAULT_ALGORITHM = {"knee": "lshade", "biped": "lshade", "path": "lshade"}
 
 
 def _console(quiet: bool = False, stderr: bool = False) -> Console:
-    return Console(stderr=stderr, quiet=quiet, highlight=False, soft_wrap=False, width=120)
+    return Console(stderr=stderr, quiet=quiet, highlight=False, soft_wrap=False, width=150)
 
 
 # ----------------------------------------------------------------- building

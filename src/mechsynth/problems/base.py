@@ -78,8 +78,12 @@ class Problem(ABC):
 
     @property
     def imaginary_mask(self) -> NDArray[np.bool_]:
-        """Column mask of the imaginary constraints."""
-        return np.array([c.kind == "imaginary" for c in self.constraints], dtype=bool)
+        """Column mask of the imaginary constraints (cached per constraint tuple)."""
+        cache = self.__dict__.get("_imaginary_cache")
+        if cache is None or cache[0] is not self.constraints:
+            mask = np.array([c.kind == "imaginary" for c in self.constraints], dtype=bool)
+            cache = self.__dict__["_imaginary_cache"] = (self.constraints, mask)
+        return cache[1]
 
     @property
     def constraint_names(self) -> tuple[str, ...]:

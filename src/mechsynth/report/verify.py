@@ -53,25 +53,38 @@ def print_verify_knee(console: Console, d: Mapping[str, Any]) -> None:
     console.print(f"[bold]Conclusion:[/bold] {escape(d['conclusion'])}")
 
 
+def _largest(c: Mapping[str, Any]) -> str:
+    worst = c.get("violated") or []
+    if not worst:
+        return "—"
+    w = max(worst, key=lambda v: (v.get("value") is None, v.get("value") or 0.0))
+    val = "NaN" if w.get("value") is None else fmt(w["value"], 3)
+    return f"{w['name']} {val} {w.get('unit', '')}".strip()
+
+
 def print_verify_biped(console: Console, d: Mapping[str, Any]) -> None:
     """Seed 002: every Table 6 design against Tables 4 and 5."""
     console.print("[bold]Seed 002 (biped): Table 6's published designs re-evaluated[/bold]")
     rows = []
     for c in d["cases"]:
+        pub, rec = c["published"], c["recomputed"]
+        label = f"{c['case']}/{c['run']}" + (" (as printed)" if c.get("known_misprint") else "")
+        rel = c["rel_error"]["J"]
         rows.append([
-            c["label"], c["published"]["J"], c["recomputed"]["J"], c["relative_error_J"],
-            c["published"]["d_mean"], c["recomputed"]["d_mean"],
-            c["published"]["d_std"], c["recomputed"]["d_std"],
-            "yes" if c["reproduced"] else "NO", c["status"], c.get("max_violation"),
+            label, fmt(pub["J"], 5), fmt(rec["J"], 5),
+            "—" if rel is None else f"{100 * rel:+.2f}", fmt(pub["d_mean"], 5),
+            fmt(rec["d_mean"], 5), fmt(pub["d_std"], 5), fmt(rec["d_std"], 5),
+            "yes" if c["reproduced"] else "NO", c["status"], _largest(c),
         ])
     console.print(table_from_rows(
-        "Tables 4/5 published vs recomputed from Table 6",
-        ["case", "J pub [m²]", "J ours [m²]", "rel. err", "d̄ pub [m]", "d̄ ours [m]",
-         "σd pub", "σd ours", "reproduced", "constraints", "max viol."], rows))
-    for c in d["cases"]:
-        for note in c.get("notes", []) or []:
-            console.print(f"note ({c['label']}): {escape(note)}")
-    if d.get("conclusion"):
-        console.print(f"[bold]Conclusion:[/bold] {escape(d['conclusion'])}")
-    elif d.get("summary"):
-        console.print(f"[bold]Summary:[/bold] {escape(fmt(d['summary']))}")
+        "Tables 4/5 published vs recomputed from Table 6 (J in m², d̄ and σd in m)",
+        ["case/run", "J pub", "J ours", "ΔJ %", "d̄ pub", "d̄ ours", "σd pub", "σd ours",
+         "repro.", "status", "largest violation"], rows))
+    console.print(escape(f"criterion: {d.get('criterion', '')}"))
+    for note in d.get("notes", []) or []:
+        console.print(f"note: {escape(note)}")
+    summ = d.get("summary", {})
+    if summ:
+        console.print(escape(
+            f"Reproduced: {', '.join(summ.get('reproduced', []))}. "
+            f"Not reproduced: {', '.join(summ.get('not_reproduced', [])) or 'none'}."))

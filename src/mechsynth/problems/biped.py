@@ -1,0 +1,792 @@
+"""Seed 002: dimensional synthesis of the eight-bar biped leg (Pantoja-García et al. 2017).
+
+The model is the one of /work/shared/specs/biped-eight-bar.md, the reading
+under which the paper's Table 6 designs reproduce its Tables 4/5.
+
+Design vector (eq. 33), 17 + n entries (37 with the paper's n = 20)::
+
+    p = [l1 … l14, θ1, θ5, x_ini, θ2^1 … θ2^n]
+
+Objective (eq. 32): ``J = Σ_k |E_k − Ē_k|²`` [m²] between the foot point E at
+crank angle θ2^k and the desired point Ē_k (eqs. 34–35, spec reading):
+
+* k = 1 … n_a − 1: ``(x_ini + k·p_m/(n_a − 1), y_ini)`` (stance);
+* k = n_a … n − 1: ``(x_ini + p_m/2 + (p_m/2)·cos φ, y_ini + h·sin φ)``,
+  ``φ = π(k − n_a + 1)/(n_b + 1)`` (swing);
+* k = n: ``(x_ini, y_ini)`` (first stance point of the paper's numbering).
+
+Constraints (``g <= 0`` satisfied), section 3.3 as printed and as reconstructed
+by the spec; "imaginary" ones (Definition 1) are the triangle and radicand
+constraints:
+
+===========================  ==========  =======================================
+block                        kind        source
+===========================  ==========  =======================================
+grashof_g1 … g6              infeasible  eqs. 36, 38 printed; g2, g4–g6 spec
+mu_min_4r1 … mu_max_4r2      infeasible  eqs. 50–53
+triangle_A/B inequality      imaginary   eqs. 42–45 (domain of the angles)
+angle_sum_A/B low/high       imaginary   eqs. 46–49 (Tol_h = 1e-10)
+radicand_theta{3,4,7,8}[k]   imaginary   eq. 59, all n positions
+radicand_theta{11,12}[k]     imaginary   eq. 59 applied to eq. 31 (spec)
+mu5_max[k] / mu5_min[k]      infeasible  eq. 54 / spec; k in {n, 1 … n_a − 1}
+P4y/P8y/P11y_min[k]          infeasible  eq. 56 (P11) / spec (P4, P8); all k
+===========================  ==========  =======================================
+
+Bounds (eq. 61, Table 3) are the algorithm's business, not g columns:
+lengths in ``[0, length_max]`` (0.2 m reproduces the paper; Table 3 prints 0.5),
+angles in ``[0, 2π]``, ``x_ini`` in ``[−0.5, 0.5]``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ..kinematics.legs import (
+    PAPER_SIGNS,
+    TRIANGLE_TOL,
+    BranchSigns,
+    EightBarPose,
+    clipped_cosine,
+    eightbar_core,
+    eightbar_pose,
+)
+from .base import Constraint, DesignError, Problem
+from .biped_data import TABLE4_J_BEST, TABLE5, TABLE6, TABLE6_CASE7_L8_AS_PRINTED
+
+__all__ = ["BipedProblem", "desired_trajectory", "table6_design", "verify_published"]
+
+TWO_PI = 2.0 * math.pi
+QUARTER_PI = 0.25 * math.pi
+THREE_QUARTER_PI = 0.75 * math.pi
+
+_LINK_NAMES = tuple(f"l{i}" for i in range(1, 15))
+_TRI_SIDES = [3, 8, 9, 11, 12, 13]  # ternary links A (l4, l9, l10) and B (l12, l13, l14)
+
+# Grashof / crank-rocker conditions (eqs. 36–41) as a matrix on [l1 … l8].
+_GRASHOF = np.zeros((8, 6))
+for _j, _base in enumerate((0, 4)):
+    # g1: l2 + l1 − l3 − l4; g2: l2 + l4 − l1 − l3; g3: l2 + l3 − l1 − l4.
+    for _col, _coef in enumerate(((1, 1, -1, -1), (-1, 1, -1, 1), (-1, 1, 1, -1))):
+        _GRASHOF[_base : _base + 4, 3 * _j + _col] = _coef
+del _j, _base, _col, _coef
+# Transmission extremes: BD = r1 ∓ r2 for [μ_min, μ_max]; g = [π/4 − μ_min, μ_max − 3π/4].
+_MINUS_PLUS = np.array([-1.0, 1.0])
+_MU_OFFSET_T = np.array([QUARTER_PI, -THREE_QUARTER_PI])[:, None, None]
+
+
+def desired_trajectory(
+    x_ini: ArrayLike = 0.0,
+    step_length: float = 0.08,
+    swing_height: float = 0.04,
+    n_stance: int = 13,
+    n_swing: int = 7,
+    y_ini: float = -0.3,
+) -> NDArray[np.complex128]:
+    """Desired foot points Ē_k, k = 1 … n (seed 002 eqs. 34–35, spec reading).
+
+    Parameters
+    ----------
+    x_ini : array_like
+        Start of the stance line (design variable); shape (...) gives (..., n).
+    step_length, swing_height : float
+        ``p_m`` and ``h_pm`` [m].
+    n_stance, n_swing : int
+        ``n_a`` and ``n_b``; n = n_a + n_b.
+    y_ini : float
+        Height of the stance line [m].
+
+    Returns
+    -------
+    ndarray of complex, shape (..., n)
+        Points ordered like the crank angles θ2^1 … θ2^n: stance k = 1 … n_a − 1,
+        swing k = n_a … n − 1, and k = n at ``(x_ini, y_ini)``.
+    """
+    n = n_stance + n_swing
+    k = np.arange(1, n + 1, dtype=float)
+    stance = k <= n_stance - 1
+    phi = np.pi * (k - n_stance + 1) / (n_swing + 1)
+    half = 0.5 * step_length
+    x = np.where(stance, k * step_length / (n_stance - 1), half + half * np.cos(phi))
+    y = np.where(stance, y_ini, y_ini + swing_height * np.sin(phi))
+    x[-1] = 0.0
+    y[-1] = y_ini
+    return (x + 1j * y) + np.asarray(x_ini, dtype=float)[..., None]
+
+
+class BipedProblem(Problem):
+    """Path synthesis of the seed-002 eight-bar biped leg.
+
+    Parameters
+    ----------
+    length_max : float
+        Upper bound of every length [m]; 0.2 (default) reproduces the paper's
+        runs, 0.5 is Table 3 as printed.
+    step_length : float
+        Step length ``p_m`` [m] (0.08).
+    swing_height : float
+        Swing height ``h_pm`` [m] (0.04).
+    n_stance, n_swing : int
+        Stance and swing point counts ``n_a``, ``n_b`` (13, 7).
+    y_ini : float
+        Height of the stance line [m] (−0.3).
+    branch_signs : BranchSigns or mapping, optional
+        Root signs ``s3, s4, s7, s8, s11, s12``; default the paper's.
+    morphology_floor : float
+        P4, P8 and P11 must stay above this height [m] (−0.25, eq. 56).
+    tol_h : float
+        Tolerance of the triangle angle-sum equalities (1e-10, eqs. 46–49).
+
+    Raises
+    ------
+    ValueError
+        On an invalid setting (the message names it).
+    """
+
+    name = "biped"
+    length_unit = "m"
+    chunk_size = 8192
+    #: designs per internal block of :meth:`_evaluate` (keeps the work arrays in cache).
+    block_size: int = 256
+
+    def __init__(
+        self,
+        length_max: float = 0.2,
+        step_length: float = 0.08,
+        swing_height: float = 0.04,
+        n_stance: int = 13,
+        n_swing: int = 7,
+        y_ini: float = -0.3,
+        branch_signs: BranchSigns | Mapping[str, int] | None = None,
+        morphology_floor: float = -0.25,
+        tol_h: float = 1e-10,
+    ) -> None:
+        self.length_max = _positive("length_max", length_max)
+        self.step_length = _positive("step_length", step_length)
+        self.swing_height = _finite("swing_height", swing_height)
+        if self.swing_height < 0.0:
+            raise ValueError(f"swing_height must be >= 0 m, got {swing_height!r}")
+        self.n_stance = _count("n_stance", n_stance, 2)
+        self.n_swing = _count("n_swing", n_swing, 1)
+        self.y_ini = _finite("y_ini", y_ini)
+        self.morphology_floor = _finite("morphology_floor", morphology_floor)
+        self.tol_h = _finite("tol_h", tol_h)
+        if self.tol_h < 0.0:
+            raise ValueError(f"tol_h must be >= 0, got {tol_h!r}")
+        if branch_signs is None:
+            self.branch_signs = PAPER_SIGNS
+        elif isinstance(branch_signs, BranchSigns):
+            self.branch_signs = branch_signs
+        elif isinstance(branch_signs, Mapping):
+            unknown = set(branch_signs) - set(PAPER_SIGNS.as_dict())
+            if unknown:
+                raise ValueError(
+                    f"branch_signs: unknown sign(s) {sorted(unknown)}; "
+                    "allowed: s3, s4, s7, s8, s11, s12"
+                )
+            try:
+                self.branch_signs = BranchSigns(**{**PAPER_SIGNS.as_dict(), **branch_signs})
+            except ValueError as exc:
+                raise ValueError(f"branch_signs: {exc}") from None
+        else:
+            raise ValueError(
+                "branch_signs must be a BranchSigns or a mapping, "
+                f"got {type(branch_signs).__name__}"
+            )
+
+        n = self.n_positions
+        self.variables = (
+            *_LINK_NAMES,
+            "theta1",
+            "theta5",
+            "x_ini",
+            *(f"theta2_{k}" for k in range(1, n + 1)),
+        )
+        self.lower = np.concatenate([np.zeros(16), [-0.5], np.zeros(n)])
+        self.upper = np.concatenate(
+            [np.full(14, self.length_max), [TWO_PI, TWO_PI, 0.5], np.full(n, TWO_PI)]
+        )
+        self._target0 = desired_trajectory(
+            0.0, self.step_length, self.swing_height, self.n_stance, self.n_swing, self.y_ini
+        )
+        self._target_x = np.ascontiguousarray(self._target0.real)
+        self._target_y = np.ascontiguousarray(self._target0.imag)
+        # Stance set of the five-bar transmission constraint, paper order:
+        # k = n (paper point 1), then k = 1 … n_a − 1.
+        self.stance_k = (n, *range(1, self.n_stance))
+        self._stance_idx = np.array([k - 1 for k in self.stance_k])
+        self._build_constraints()
+
+    # ---------------------------------------------------------------- settings
+    @property
+    def n_positions(self) -> int:
+        """Number of precision points n = n_a + n_b."""
+        return self.n_stance + self.n_swing
+
+    def settings(self) -> dict[str, Any]:
+        return {
+            "length_max": self.length_max,
+            "step_length": self.step_length,
+            "swing_height": self.swing_height,
+            "n_stance": self.n_stance,
+            "n_swing": self.n_swing,
+            "y_ini": self.y_ini,
+            "branch_signs": self.branch_signs.as_dict(),
+            "morphology_floor": self.morphology_floor,
+            "tol_h": self.tol_h,
+        }
+
+    def targets(self, x_ini: ArrayLike = 0.0) -> NDArray[np.complex128]:
+        """Desired foot points for a given ``x_ini`` (eqs. 34–35)."""
+        return self._target0 + np.asarray(x_ini, dtype=float)[..., None]
+
+    # ------------------------------------------------------------- constraints
+    def _build_constraints(self) -> None:
+        n = self.n_positions
+        ks = range(1, n + 1)
+        cons: list[Constraint] = []
+        units: list[str] = []
+        self._slices: dict[str, slice] = {}
+
+        def block(key: str, items: list[Constraint], unit: str) -> None:
+            start = len(cons)
+            cons.extend(items)
+            units.extend([unit] * len(items))
+            self._slices[key] = slice(start, len(cons))
+
+        C = Constraint
+        block(
+            "grashof",
+            [
+                C("grashof_g1", "infeasible", "seed 002 eq. 36",
+                  "four-bar 1 Grashof: l2 + l1 − l3 − l4 < 0 [m]"),
+                C("grashof_g2", "infeasible", "reconstructed (spec)",
+                  "four-bar 1 crank-rocker: l2 + l4 − l1 − l3 < 0 [m]"),
+                C("grashof_g3", "infeasible", "seed 002 eq. 38",
+                  "four-bar 1 crank-rocker: l2 + l3 − l1 − l4 < 0 [m]"),
+                C("grashof_g4", "infeasible", "reconstructed (spec)",
+                  "four-bar 2 Grashof: l6 + l5 − l7 − l8 < 0 [m]"),
+                C("grashof_g5", "infeasible", "reconstructed (spec)",
+                  "four-bar 2 crank-rocker: l6 + l8 − l5 − l7 < 0 [m]"),
+                C("grashof_g6", "infeasible", "reconstructed (spec)",
+                  "four-bar 2 crank-rocker: l6 + l7 − l5 − l8 < 0 [m]"),
+            ],
+            "m",
+        )
+        block(
+            "transmission",
+            [
+                C("mu_min_4r1", "infeasible", "seed 002 eq. 50",
+                  "four-bar 1: π/4 − acos((l3² + l4² − (l1 − l2)²)/(2·l3·l4)) <= 0 [rad]"),
+                C("mu_max_4r1", "infeasible", "seed 002 eq. 51",
+                  "four-bar 1: acos((l3² + l4² − (l1 + l2)²)/(2·l3·l4)) − 3π/4 <= 0 [rad]"),
+                C("mu_min_4r2", "infeasible", "seed 002 eq. 52",
+                  "four-bar 2: π/4 − acos((l7² + l8² − (l5 − l6)²)/(2·l7·l8)) <= 0 [rad]"),
+                C("mu_max_4r2", "infeasible", "seed 002 eq. 53",
+                  "four-bar 2: acos((l7² + l8² − (l5 + l6)²)/(2·l7·l8)) − 3π/4 <= 0 [rad]"),
+            ],
+            "rad",
+        )
+        tri_eq = "seed 002 eqs. 42–45 (triangle inequality: domain of the law-of-cosines angles)"
+        block(
+            "triangle_margin",
+            [
+                C("triangle_A", "imaginary", tri_eq,
+                  "ternary link A {l4, l9, l10}: longest side − sum of the others "
+                  "− 1e-12·perimeter (rounding allowance) <= 0 [m]"),
+                C("triangle_B", "imaginary", tri_eq,
+                  "ternary link B {l12, l13, l14}: longest side − sum of the others "
+                  "− 1e-12·perimeter (rounding allowance) <= 0 [m]"),
+            ],
+            "m",
+        )
+        block(
+            "angle_sum_low",
+            [
+                C("angle_sum_A_low", "imaginary", "seed 002 eq. 46",
+                  "−(a1 + a2 + a3 − π) − Tol_h <= 0 [rad] (NaN: no triangle)"),
+                C("angle_sum_B_low", "imaginary", "seed 002 eq. 48",
+                  "−(a4 + a5 + a6 − π) − Tol_h <= 0 [rad] (NaN: no triangle)"),
+            ],
+            "rad",
+        )
+        block(
+            "angle_sum_high",
+            [
+                C("angle_sum_A_high", "imaginary", "seed 002 eq. 47",
+                  "(a1 + a2 + a3 − π) − Tol_h <= 0 [rad] (NaN: no triangle)"),
+                C("angle_sum_B_high", "imaginary", "seed 002 eq. 49",
+                  "(a4 + a5 + a6 − π) − Tol_h <= 0 [rad] (NaN: no triangle)"),
+            ],
+            "rad",
+        )
+        rad_items: list[Constraint] = []
+        for ang, eq, what in (
+            ("theta3", "seed 002 eq. 59", "four-bar 1 coupler"),
+            ("theta4", "seed 002 eq. 59", "four-bar 1 rocker"),
+            ("theta7", "seed 002 eq. 59", "four-bar 2 coupler"),
+            ("theta8", "seed 002 eq. 59", "four-bar 2 rocker"),
+            ("theta11", "reconstructed (spec): eq. 59 for the five-bar (eq. 29)", "five-bar l11"),
+            ("theta12", "reconstructed (spec): eq. 59 for the five-bar (eq. 25)", "five-bar l12"),
+        ):
+            for k in ks:
+                rad_items.append(
+                    C(f"radicand_{ang}[{k}]", "imaginary", eq,
+                      f"{what} solve closes at θ2^{k}: −(A² + B² − C²) <= 0 [m⁴]")
+                )
+        block("radicand", rad_items, "m^4")
+        block(
+            "mu5_max",
+            [
+                C(f"mu5_max[{k}]", "infeasible", "seed 002 eq. 54",
+                  f"five-bar at stance θ2^{k}: θ12 − θ11 + 2π − 3π/4 <= 0 [rad] (raw angles)")
+                for k in self.stance_k
+            ],
+            "rad",
+        )
+        block(
+            "mu5_min",
+            [
+                C(f"mu5_min[{k}]", "infeasible", "reconstructed (spec)",
+                  f"five-bar at stance θ2^{k}: π/4 − (θ12 − θ11 + 2π) <= 0 [rad] (raw angles)")
+                for k in self.stance_k
+            ],
+            "rad",
+        )
+        floor = self.morphology_floor
+        morph: list[Constraint] = []
+        for joint, eq in (
+            ("P4", "reconstructed (spec)"),
+            ("P8", "reconstructed (spec)"),
+            ("P11", "seed 002 eq. 56 (all positions: spec)"),
+        ):
+            for k in ks:
+                morph.append(
+                    C(f"{joint}y_min[{k}]", "infeasible", eq,
+                      f"joint {joint} above the ground at θ2^{k}: {floor} − {joint}_y < 0 [m]")
+                )
+        block("morphology", morph, "m")
+        self.constraints = tuple(cons)
+        self._units = tuple(units)
+        self._imaginary_mask = np.array([c.kind == "imaginary" for c in cons], dtype=bool)
+
+    # -------------------------------------------------------------- evaluation
+    @property
+    def imaginary_mask(self) -> NDArray[np.bool_]:
+        """Column mask of the imaginary constraints (cached)."""
+        return self._imaginary_mask
+
+    def _evaluate(self, X: NDArray[np.float64]) -> tuple[NDArray, NDArray]:
+        n = X.shape[0]
+        f = np.empty(n)
+        g = np.empty((n, len(self.constraints)))
+        b = self.block_size
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            self._design_constraints(X, g)
+            for i in range(0, n, b):
+                self._evaluate_block(X[i : i + b], f[i : i + b], g[i : i + b])
+        return f, g
+
+    def _design_constraints(self, X: NDArray[np.float64], g: NDArray) -> None:
+        """Per-design constraint columns (Grashof, transmission, triangles), whole batch."""
+        n = X.shape[0]
+        sl = self._slices
+        LT = np.ascontiguousarray(X[:, :14].T)  # (14, n)
+        # Grashof / crank-rocker (eqs. 36–41).
+        np.matmul(X[:, :8], _GRASHOF, out=g[:, sl["grashof"]])
+        # Transmission-angle extremes (eqs. 50–53): (extreme [μ_min, μ_max], four-bar, n)
+        # with BD = r1 ∓ r2, clipped like fourbar.transmission_angle.
+        r1, r2, r3, r4 = LT[:8].reshape(2, 4, n).transpose(1, 0, 2)
+        num = r3 * r3 + r4 * r4
+        bd = r1 + _MINUS_PLUS[:, None, None] * r2
+        bd *= bd
+        cosmu = num - bd
+        cosmu /= 2.0 * r3 * r4
+        np.maximum(cosmu, -1.0, out=cosmu)
+        np.minimum(cosmu, 1.0, out=cosmu)
+        mu = np.arccos(cosmu)
+        mu *= _MINUS_PLUS[:, None, None]
+        mu += _MU_OFFSET_T
+        np.copyto(g[:, sl["transmission"]].reshape(n, 2, 2), mu.transpose(2, 1, 0))
+        # Ternary links (eqs. 42–49): (link, side, n).
+        S = LT[_TRI_SIDES].reshape(2, 3, n)
+        tot = S.sum(axis=1)
+        np.subtract(
+            2.0 * S.max(axis=1), (1.0 + TRIANGLE_TOL) * tot, out=g[:, sl["triangle_margin"]].T
+        )
+        sq = S * S
+        c = sq.sum(axis=1, keepdims=True) - 2.0 * sq
+        c *= S
+        c /= 2.0 * S.prod(axis=1, keepdims=True)
+        excess = np.arccos(clipped_cosine(c)).sum(axis=1)
+        excess -= math.pi
+        np.subtract(-self.tol_h, excess, out=g[:, sl["angle_sum_low"]].T)
+        np.subtract(excess, self.tol_h, out=g[:, sl["angle_sum_high"]].T)
+
+    def _evaluate_block(self, X: NDArray[np.float64], f: NDArray, g: NDArray) -> None:
+        """Objective and per-position constraints of one block, written into ``f``, ``g``."""
+        n = X.shape[0]
+        m = self.n_positions
+        sl = self._slices
+        core = eightbar_core(X[:, :14], X[:, 14], X[:, 15], X[:, 17:], self.branch_signs)
+        # Objective (eq. 32).
+        ex = core.Ex - self._target_x
+        ex -= X[:, 16:17]
+        ey = core.Ey - self._target_y
+        np.einsum("ij,ij->i", ex, ex, out=f)
+        f += np.einsum("ij,ij->i", ey, ey)
+        # Radicands (eq. 59): θ3 = θ4, θ7 = θ8 and θ11 = θ12 share one polynomial.
+        gr = g[:, sl["radicand"]].reshape(n, 6, m)
+        np.negative(core.rad_fourbar[:, :, None, :], out=gr[:, 0:4].reshape(n, 2, 2, m))
+        np.negative(core.rad_fivebar[:, None, :], out=gr[:, 4:6])
+        # Five-bar transmission at the stance set (eq. 54 and spec).
+        dth = core.theta12[:, self._stance_idx] - core.theta11[:, self._stance_idx]
+        np.add(dth, TWO_PI - THREE_QUARTER_PI, out=g[:, sl["mu5_max"]])
+        np.subtract(QUARTER_PI - TWO_PI, dth, out=g[:, sl["mu5_min"]])
+        # Morphology (eq. 56 and spec).
+        gm = g[:, sl["morphology"]]
+        np.subtract(
+            self.morphology_floor, core.P48y, out=gm[:, : 2 * m].reshape(n, 2, m)
+        )
+        np.subtract(self.morphology_floor, core.P11y, out=gm[:, 2 * m :])
+
+    # ----------------------------------------------------------------- reports
+    def split(self, x: ArrayLike) -> dict[str, Any]:
+        """A design vector split into ``lengths`` (14,), ``theta1``, ``theta5``,
+        ``x_ini`` and ``theta2`` (n,)."""
+        x = np.asarray(x, dtype=float).reshape(-1)
+        if x.shape[0] != self.dim:
+            raise DesignError(f"{self.name}: a design has {self.dim} variables, got {x.shape[0]}")
+        return {
+            "lengths": x[:14],
+            "theta1": float(x[14]),
+            "theta5": float(x[15]),
+            "x_ini": float(x[16]),
+            "theta2": x[17:],
+        }
+
+    def pose(self, x: ArrayLike, theta2: ArrayLike | None = None) -> EightBarPose:
+        """Full :class:`~mechsynth.kinematics.legs.EightBarPose` of one design.
+
+        ``theta2`` defaults to the design's own crank angles.
+        """
+        p = self.split(x)
+        t2 = p["theta2"] if theta2 is None else np.asarray(theta2, dtype=float)
+        return eightbar_pose(p["lengths"], p["theta1"], p["theta5"], t2, self.branch_signs)
+
+    def metrics(self, X: ArrayLike) -> dict[str, NDArray[np.float64]]:
+        """Tracking metrics of a population (Table 5): J [m²], mean, sample std
+        (ddof = 1) and max of the distances |E_k − Ē_k| [m]; NaN where a position
+        does not assemble.  Also ``n_unassembled`` (positions where the foot is
+        undefined) and ``J_assembled`` (J over the assembled positions only)."""
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            core = eightbar_core(X[:, :14], X[:, 14], X[:, 15], X[:, 17:], self.branch_signs)
+            d = np.abs(core.E - self.targets(X[:, 16]))
+            ok = np.isfinite(d)
+            d0 = np.where(ok, d, 0.0)
+            return {
+                "J": (d * d).sum(axis=1),
+                "d_mean": d.mean(axis=1),
+                "d_std": d.std(axis=1, ddof=1),
+                "d_max": d.max(axis=1),
+                "n_unassembled": (~ok).sum(axis=1).astype(float),
+                "J_assembled": (d0 * d0).sum(axis=1),
+            }
+
+    def within_bounds(self, x: ArrayLike) -> tuple[bool, list[str]]:
+        """Whether ``x`` lies within the bounds (eq. 61), and the variables outside."""
+        x = np.asarray(x, dtype=float).reshape(-1)
+        bad = [v for v, xi, lo, hi in zip(self.variables, x, self.lower, self.upper, strict=True)
+               if not (lo <= xi <= hi)]
+        return not bad, bad
+
+    def violations(self, x: ArrayLike) -> dict[str, Any]:
+        """Constraint status of one design: status, violated constraints, largest per unit."""
+        ev = self.evaluate(np.asarray(x, dtype=float)[None, :])
+        viol = ev.violation[0]
+        status = "imaginary" if ev.is_imaginary[0] else ("feasible" if ev.feasible[0] else
+                                                         "infeasible")
+        rows = []
+        largest: dict[str, dict[str, Any]] = {}
+        for c, unit, gv, vv in zip(self.constraints, self._units, ev.g[0], viol, strict=True):
+            if vv > 0.0:
+                val = float(gv) if np.isfinite(gv) else None
+                rows.append({"name": c.name, "kind": c.kind, "value": val, "unit": unit})
+                cur = largest.setdefault(unit, {"name": c.name, "value": val, "n_nan": 0})
+                if val is None:
+                    cur["n_nan"] += 1
+                elif cur["value"] is None or val > cur["value"]:
+                    cur["name"], cur["value"] = c.name, val
+        rows.sort(key=lambda r: -np.inf if r["value"] is None else -r["value"])
+        return {
+            "status": status,
+            "objective_finite": bool(np.isfinite(ev.f[0])),
+            "n_violated": int(ev.n_violated[0]),
+            "violated": rows,
+            "largest_violation": largest,
+        }
+
+    def describe(self, x: ArrayLike) -> dict[str, Any]:
+        """Metrics, target and foot points, foot path, two poses, constraints (JSON-able)."""
+        x = np.asarray(x, dtype=float).reshape(-1)
+        p = self.split(x)
+        pose = self.pose(x)
+        met = {k: _num(v[0]) for k, v in self.metrics(x).items()}
+        tgt = self.targets(p["x_ini"])
+        E = pose.E
+        ok = np.isfinite(E)
+        # Full crank turn, 1° steps (closed: 0° … 360°), split where it does not assemble.
+        t_full = np.deg2rad(np.arange(0.0, 361.0, 1.0))
+        E_full = self.pose(x, t_full).E
+        pieces = [E_full[a:b] for a, b in _finite_runs(E_full)]
+        if len(pieces) > 1 and np.isfinite(E_full[0]) and np.isfinite(E_full[-1]):
+            # 360° is 0°: the piece ending at 360° continues into the one starting at 0°.
+            pieces = [np.concatenate([pieces[-1], pieces[0][1:]]), *pieces[1:-1]]
+        curves = {}
+        for i, piece in enumerate(pieces):
+            name = "foot_path" if len(pieces) == 1 else f"foot_path_{i + 1}"
+            curves[name] = _xy_list(piece)
+        poses = {}
+        k_stance = max(1, (self.n_stance - 1) // 2)
+        k_swing = self.n_stance - 1 + (self.n_swing + 1) // 2
+        for pname, k in (("stance", k_stance), ("swing", k_swing)):
+            poses[pname] = self._pose_drawing(pose, k - 1)
+            poses[pname]["k"] = k
+            poses[pname]["theta2"] = float(p["theta2"][k - 1])
+        inb, outside = self.within_bounds(x)
+        status = self.violations(x)
+        mu5 = pose.mu5
+        return {
+            "metrics": met,
+            "points": {
+                "targets": _xy_list(tgt),
+                "generated": _xy_list(E[ok]),
+            },
+            "curves": curves,
+            "poses": poses,
+            "constraints": self.constraint_report(x),
+            "status": status["status"],
+            "n_violated": status["n_violated"],
+            "largest_violation": status["largest_violation"],
+            "within_bounds": inb,
+            "out_of_bounds": outside,
+            "design": self.design_dict(x),
+            "foot_positions": [
+                {
+                    "k": k + 1,
+                    "theta2": float(p["theta2"][k]),
+                    "target": [float(tgt[k].real), float(tgt[k].imag)],
+                    "foot": [float(E[k].real), float(E[k].imag)] if ok[k] else None,
+                    "distance": _num(abs(E[k] - tgt[k])),
+                    "mu5": _num(mu5[k]),
+                }
+                for k in range(self.n_positions)
+            ],
+            "stance_k": list(self.stance_k),
+            "branch_signs": self.branch_signs.as_dict(),
+        }
+
+    @staticmethod
+    def _pose_drawing(pose: EightBarPose, i: int) -> dict[str, Any]:
+        names = ("O", "O4", "O8", "P2", "P6", "P4", "P8", "Q", "P11", "E")
+        joints = {}
+        for nm in names:
+            z = complex(np.asarray(getattr(pose, nm))[..., i])
+            if np.isfinite(z):
+                joints[nm] = [z.real, z.imag]
+        links = [
+            ("O", "O4"), ("O", "O8"),  # ground l1, l5
+            ("O", "P2"), ("O", "P6"),  # cranks l2, l6 (one shaft)
+            ("P2", "P4"), ("O4", "P4"),  # l3, l4
+            ("P6", "P8"), ("O8", "P8"),  # l7, l8
+            ("O4", "Q"), ("P4", "Q"),  # l9, l10 (ternary A)
+            ("Q", "P11"), ("P8", "P11"),  # l11, l12
+            ("P11", "E"), ("P8", "E"),  # l13, l14 (ternary B)
+        ]
+        ternary = [("O4", "P4", "Q"), ("P8", "P11", "E")]
+        return {
+            "joints": joints,
+            "links": [list(lk) for lk in links if all(j in joints for j in lk)],
+            "ternary": [list(t) for t in ternary if all(j in joints for j in t)],
+        }
+
+
+# --------------------------------------------------------------- validation
+def _finite(name: str, v: Any) -> float:
+    if (
+        isinstance(v, bool | np.bool_)
+        or not isinstance(v, int | float | np.integer | np.floating)
+        or not math.isfinite(float(v))
+    ):
+        raise ValueError(f"{name} must be a finite number, got {v!r}")
+    return float(v)
+
+
+def _positive(name: str, v: Any) -> float:
+    f = _finite(name, v)
+    if f <= 0.0:
+        raise ValueError(f"{name} must be > 0, got {v!r}")
+    return f
+
+
+def _count(name: str, v: Any, lo: int) -> int:
+    if isinstance(v, bool | np.bool_) or not isinstance(v, int | np.integer) or int(v) < lo:
+        raise ValueError(f"{name} must be an integer >= {lo}, got {v!r}")
+    return int(v)
+
+
+def _num(v: Any) -> float | None:
+    v = float(v)
+    return v if math.isfinite(v) else None
+
+
+def _xy_list(z: ArrayLike) -> list[list[float]]:
+    z = np.asarray(z, dtype=complex).reshape(-1)
+    return [[float(a), float(b)] for a, b in zip(z.real, z.imag, strict=True)]
+
+
+def _finite_runs(z: NDArray[np.complex128]) -> list[tuple[int, int]]:
+    """Half-open index ranges of consecutive finite samples."""
+    ok = np.isfinite(z)
+    runs = []
+    i = 0
+    while i < ok.size:
+        if ok[i]:
+            j = i
+            while j < ok.size and ok[j]:
+                j += 1
+            if j - i >= 2:
+                runs.append((i, j))
+            i = j
+        else:
+            i += 1
+    return runs
+
+
+# ------------------------------------------------------------ published data
+def table6_design(case: int, l8_as_printed: bool = False) -> NDArray[np.float64]:
+    """Table 6 design vector p (eq. 33) of a study case (2–10), 37 entries.
+
+    ``l8_as_printed=True`` gives case 7 with the printed (misprinted) l8 = 0.1697.
+    """
+    if case not in TABLE6:
+        raise KeyError(f"Table 6 has cases {sorted(TABLE6)}, not {case!r}")
+    d = TABLE6[case]
+    lengths = list(d["lengths"])
+    if l8_as_printed:
+        if case != 7:
+            raise ValueError("only case 7 has a known l8 misprint")
+        lengths[7] = TABLE6_CASE7_L8_AS_PRINTED
+    return np.array([*lengths, d["theta1"], d["theta5"], d["x_ini"], *d["theta2"]], dtype=float)
+
+
+_CASE3_NOTE = (
+    "Case 3 run 1 does not reproduce (spec): its printed crank-angle block is wrong; "
+    "Table 5's own d̄ and σ_d for it imply J = 20·d̄² + 19·σ_d² ≈ 2.571e-4, not the "
+    "published 2.0365e-4, and re-optimising only its 20 crank angles gives J ≈ 2.08e-4."
+)
+_CASE7_NOTE = (
+    "Table 6 prints l8 = 0.1697 for case 7 run 2; this is a known misprint (spec): as "
+    "printed the five-bar cannot assemble at several positions. Evaluated with 0.1997."
+)
+_ROUNDING_NOTE = (
+    "Table 6 values are rounded to 4–5 digits; constraints active at the optimum (μ at "
+    "π/4 or 3π/4, P11y at −0.25, lengths at 0.2) can be violated by the rounding alone "
+    "(spec: up to ~1.5e-3 rad)."
+)
+
+
+def verify_published(problem: BipedProblem | None = None) -> dict[str, Any]:
+    """Re-evaluate every Table 6 design against Tables 4/5 (JSON-able report).
+
+    Parameters
+    ----------
+    problem : BipedProblem, optional
+        Defaults to ``BipedProblem()`` (the paper's settings).  Its trajectory
+        must have 13 + 7 points.
+
+    Returns
+    -------
+    dict
+        ``cases``: one entry per evaluated design (cases 2–10, case 7 also as
+        printed) with published and recomputed J, d̄, σ_d, relative errors,
+        ``reproduced`` (|ΔJ|/J <= 2 %), constraint status (feasible /
+        infeasible / imaginary), violated constraints and the largest violation
+        per unit, bounds, and notes; ``summary``; ``notes``.
+    """
+    problem = BipedProblem() if problem is None else problem
+    if problem.n_positions != 20 or problem.n_stance != 13:
+        raise ValueError(
+            "verify_published needs the paper's trajectory (n_stance = 13, n_swing = 7), got "
+            f"n_stance = {problem.n_stance}, n_swing = {problem.n_swing}"
+        )
+    entries: list[dict[str, Any]] = []
+    plan: list[tuple[int, bool]] = [(c, False) for c in sorted(TABLE6)]
+    plan.insert(plan.index((7, False)) + 1, (7, True))
+    for case, as_printed in plan:
+        run = TABLE6[case]["run"]
+        x = table6_design(case, l8_as_printed=as_printed)
+        met = problem.metrics(x)
+        J_pub, d_pub, s_pub = TABLE5[case][run]
+        rec = {"J": _num(met["J"][0]), "d_mean": _num(met["d_mean"][0]),
+               "d_std": _num(met["d_std"][0]), "d_max": _num(met["d_max"][0]),
+               "n_unassembled": int(met["n_unassembled"][0]),
+               "J_assembled_positions_only": _num(met["J_assembled"][0])}
+        pub = {"J": J_pub, "d_mean": d_pub, "d_std": s_pub,
+               "J_table4": TABLE4_J_BEST[case][run - 1]}
+
+        def rel(a: float | None, b: float) -> float | None:
+            return None if a is None else (a - b) / b
+
+        err = {"J": rel(rec["J"], J_pub), "d_mean": rel(rec["d_mean"], d_pub),
+               "d_std": rel(rec["d_std"], s_pub)}
+        reproduced = err["J"] is not None and abs(err["J"]) <= 0.02
+        inb, outside = problem.within_bounds(x)
+        status = problem.violations(x)
+        notes = []
+        if case == 3:
+            notes.append(_CASE3_NOTE)
+        if case == 7:
+            notes.append(_CASE7_NOTE if not as_printed else
+                         "As printed (l8 = 0.1697): known misprint, kept for the record.")
+        if status["status"] == "infeasible" and reproduced:
+            notes.append(_ROUNDING_NOTE)
+        entries.append(
+            {
+                "case": case,
+                "run": run,
+                "label": f"case {case} run {run}" + (" (l8 as printed)" if as_printed else ""),
+                "known_misprint": as_printed,
+                "published": pub,
+                "table5_implied_J": 20.0 * d_pub**2 + 19.0 * s_pub**2,
+                "recomputed": rec,
+                "rel_error": err,
+                "reproduced": reproduced,
+                "expected_to_reproduce": case != 3 and not as_printed,
+                "status": status["status"],
+                "n_violated": status["n_violated"],
+                "largest_violation": status["largest_violation"],
+                "violated": status["violated"],
+                "within_bounds": inb,
+                "out_of_bounds": outside,
+                "notes": notes,
+            }
+        )
+    main = [e for e in entries if e["expected_to_reproduce"]]
+    return {
+        "problem": problem.settings(),
+        "criterion": "reproduced: |J_recomputed − J_published| / J_published <= 2 %",
+        "cases": entries,
+        "summary": {
+            "reproduced": [e["label"] for e in entries if e["reproduced"]],
+            "not_reproduced": [e["label"] for e in entries if not e["reproduced"]],
+            "all_expected_reproduced": all(e["reproduced"] for e in main),
+            "max_abs_rel_error_J": max(abs(e["rel_error"]["J"]) for e in main),
+        },
+        "notes": [_CASE3_NOTE, _CASE7_NOTE, _ROUNDING_NOTE],
+    }
