@@ -66,4 +66,8 @@ def get_algorithm(name: str, **settings: Any) -> Algorithm:
     ValueError
         For invalid settings (raised by the algorithm).
     """
-    return algorithm_class(name)(**settings)
+    cls = algorithm_class(name)
+    try:
+        return cls(**settings)
+    except TypeError as err:  # unknown or missing setting names
+        raise ValueError(f"{name}: {err}") from err

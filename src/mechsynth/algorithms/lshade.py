@@ -1,0 +1,841 @@
+"""L-SHADE / jSO for constrained problems, with pluggable comparison rules and a local polish.
+
+L-SHADE (Tanabe & Fukunaga, CEC 2014) is success-history adaptive differential
+evolution with linear population size reduction:
+
+* mutation current-to-pbest/1 with an external archive,
+  ``v = x_i + F_i (x_pbest − x_i) + F_i (x_r1 − x̃_r2)``, ``x_pbest`` drawn from
+  the best ``p·N`` individuals (ranked by the comparison rule's ``order``),
+  ``x_r1`` from the population and ``x̃_r2`` from population ∪ archive, all
+  distinct from ``i``; binomial crossover with one forced gene;
+* ``F_i ~ Cauchy(M_F[r], 0.1)`` (redrawn while <= 0, truncated at 1) and
+  ``CR_i ~ N(M_CR[r], 0.1)`` clipped to [0, 1], ``r`` a random memory slot;
+* after each generation the successful ``F`` and ``CR`` update memory slot
+  ``k`` (cycling): ``M_F[k]`` = weighted Lehmer mean ``Σw F² / Σw F``,
+  ``M_CR[k]`` = weighted mean ``Σw CR`` (once a slot's CR memory reaches 0 it
+  stays there, the "terminal value" of L-SHADE);
+* bound repair: a violated bound is replaced by the midpoint between the
+  parent's coordinate and that bound;
+* population size ``N = round(N_init + (N_min − N_init)·t)`` with ``t`` the
+  fraction of the run's budget used, the worst individuals (by rule) removed;
+  the archive is shrunk at random to ``round(archive_rate·N)``.
+
+``variant="jso"`` adds the refinements of jSO (Brest, Maučec & Bošković, CEC
+2017) that this module implements — all keyed to ``t`` rather than to the
+generation count:
+
+* memory initialised to ``M_F = 0.3``, ``M_CR = 0.8``; the last slot is fixed
+  at ``M_F = M_CR = 0.9`` and skipped by the update;
+* the new memory value is the mean of the old one and the weighted mean of
+  the successes;
+* ``CR >= 0.7`` while ``t < 0.25``, ``CR >= 0.6`` while ``t < 0.5``;
+  ``F <= 0.7`` while ``t < 0.6``;
+* the pbest step is weighted: ``F_w = 0.7F`` (``t < 0.2``), ``0.8F``
+  (``t < 0.4``), ``1.2F`` after;
+* the pbest rate decreases linearly from ``p_best`` to ``p_best/2``.
+
+jSO's population-size formula is *not* used (``N_init = pop_rate·D`` in both
+variants); neither is its archive rate unless set (``archive_rate`` default 1.0
+for jSO, 2.6 for L-SHADE; memory size 5 for jSO, 6 for L-SHADE).
+
+Constraints.  Survival (child versus parent) is the comparison rule's
+``better``; ranking (pbest, size reduction, best individual) its ``order``; the
+rule's ``update(population, t)`` is called each generation (ε decays with
+``t``).  A success, for the memories and the archive, is a child *strictly*
+better than its parent (``better(u, x)`` and not ``better(x, u)``).  Its weight
+is its improvement measured where the rule compared it: ``|Δf|`` when the two
+were compared by objective (both feasible, both within ε, or equal violation),
+else ``|Δφ|`` with ``φ`` the sum of violations normalised per constraint by
+the initial population's largest; the weights of each of the two kinds are
+normalised within the kind and the kind is weighted by its share of the
+successes, so objective and violation units never mix.
+
+Restarts.  ``restarts = R`` splits the main budget into ``R + 1`` independent
+runs (each with its own LPSR schedule and a fresh rule);
+``restart_stagnation = k`` ends a run whose best has not improved for ``k``
+generations and starts a new one on the budget left.  The best over all runs
+is kept.
+
+Polish.  With ``polish=True`` the last ``polish_share`` of the budget goes to
+:func:`~mechsynth.algorithms.polish.polish` (SLSQP) from the best point; the
+polished point is kept only if it is strictly better under the rule, so it is
+never worse or less feasible.  ``nfev`` includes the polish.
+
+Default rule and variant (measured, not assumed).  With the polish, all three
+rules solve every problem in ``tests/cec_problems.py`` to a relative 5e-9 at
+10,000 evaluations (10 seeds each).  Without it, "seed002" never reaches
+feasibility on g06 and g08 even at 30,000 evaluations (its infeasible-vs-
+infeasible test counts violated constraints, a plateau), while ε and Deb do.
+On the knee problem (1e6 evaluations, 2 seeds) ε reached RMS 54-62 against Deb's
+138-171, and "seed002" stayed infeasible at 3e5; on the biped (5e5, 3 seeds)
+"seed002" reached J = 3.0e-5-8.4e-5 against 1.4e-4-1.6e-4 for ε and Deb.  ε is
+the default as the one rule that is never the worst; pass ``rule="seed002"``
+for the biped.  ``variant="jso"`` is the default: at 8,000 evaluations it
+solved all 63 (rule, problem, seed) cases, plain L-SHADE missed one (seed002
+on g08).
+
+Budget and clock.  With ``max_evaluations`` (default ``10000·D`` when neither
+it nor ``max_time`` is given) the schedules run on evaluations and a seeded
+run is bit-reproducible.  With only ``max_time`` they run on wall time (``t`` =
+elapsed / time budget): useful for "best within 60 s", not reproducible.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any, ClassVar, Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ..evaluation import Evaluation
+from .base import Algorithm, Callback, OptimizeResult, OptProblem, Termination, Tracker
+from .polish import POLISH_METHODS, PolishResult, polish
+from .selection import RULES, EpsilonRule, Rule, get_rule
+
+__all__ = ["LShade"]
+
+VARIANTS = ("jso", "lshade")
+
+_REASONS = {
+    "budget": "search budget spent",
+    "time": "search time spent",
+    "restart": "last run stagnated, too little budget left to restart",
+}
+
+
+def _termination(t: Termination | Mapping[str, Any]) -> Termination:
+    if isinstance(t, Termination):
+        return t
+    if not isinstance(t, Mapping):
+        raise ValueError(
+            f"lshade: termination must be a Termination or a mapping, got {type(t).__name__}"
+        )
+    known = {f.name for f in dataclasses.fields(Termination)}
+    unknown = sorted(set(t) - known)
+    if unknown:
+        raise ValueError(
+            f"lshade: termination: unknown key(s) {', '.join(unknown)}; allowed: "
+            f"{', '.join(sorted(known))}"
+        )
+    return Termination(**t)
+
+
+def _first(a: Any, b: Any, pick: Any) -> Any:
+    """Combine two optional limits (``pick`` = min for limits, max for a target)."""
+    if a is None:
+        return b
+    if b is None:
+        return a
+    return pick(a, b)
+
+
+def _is_int(v: Any) -> bool:
+    return isinstance(v, int | np.integer) and not isinstance(v, bool)
+
+
+def _check_int(name: str, v: Any, lo: int, allow_none: bool = False) -> None:
+    if v is None and allow_none:
+        return
+    if not _is_int(v) or v < lo:
+        raise ValueError(f"lshade: {name} must be an integer >= {lo}, got {v!r}")
+
+
+def _check_float(
+    name: str, v: Any, lo: float, hi: float, lo_open: bool = False, allow_none: bool = False
+) -> None:
+    if v is None and allow_none:
+        return
+    ok = isinstance(v, int | float | np.floating) and not isinstance(v, bool) and np.isfinite(v)
+    if ok:
+        ok = (v > lo if lo_open else v >= lo) and v <= hi
+    if not ok:
+        bracket = "(" if lo_open else "["
+        raise ValueError(f"lshade: {name} must be a number in {bracket}{lo}, {hi}], got {v!r}")
+
+
+@dataclass
+class _Best:
+    """Best individual under a rule-agnostic key: feasible by f, else by normalised violation."""
+
+    x: NDArray[np.float64] | None = None
+    ev: Evaluation | None = None
+    key: tuple[float, float] = (2.0, np.inf)
+
+    @staticmethod
+    def candidate(
+        ev: Evaluation, feas: NDArray[np.bool_], phi: NDArray[np.float64]
+    ) -> tuple[int, tuple[float, float]]:
+        """Index and key of the best row of ``ev``."""
+        if feas.any():
+            fi = np.where(feas, ev.f, np.inf)
+            i = int(np.argmin(fi))
+            return i, (0.0, float(fi[i]))
+        i = int(np.argmin(phi))
+        return i, (1.0, float(phi[i]))
+
+    def offer(
+        self, X: NDArray[np.float64], ev: Evaluation, cand: tuple[int, tuple[float, float]]
+    ) -> bool:
+        """Take row ``cand[0]`` of ``X``/``ev`` if its key beats the best so far."""
+        i, key = cand
+        if key < self.key:
+            self.x, self.ev, self.key = X[i].copy(), ev.take(np.array([i])), key
+            return True
+        return False
+
+
+@dataclass
+class _RunInfo:
+    nfev: int = 0
+    generations: int = 0
+    reason: str = ""
+    pop_init: int = 0
+    best_f: float = float("nan")
+    feasible: bool = False
+    memory_f: list[float] = field(default_factory=list)
+    memory_cr: list[float] = field(default_factory=list)
+
+    def as_dict(self) -> dict[str, Any]:
+        return {
+            "nfev": self.nfev,
+            "generations": self.generations,
+            "reason": self.reason,
+            "pop_init": self.pop_init,
+            "best_f": self.best_f,
+            "feasible": self.feasible,
+            "memory_f": self.memory_f,
+            "memory_cr": self.memory_cr,
+        }
+
+
+class LShade(Algorithm):
+    """L-SHADE / jSO with a pluggable comparison rule and a final SLSQP polish.
+
+    Parameters
+    ----------
+    rule : {"epsilon", "deb", "seed002"} or Rule
+        Comparison rule (:mod:`mechsynth.algorithms.selection`); an instance is
+        deep-copied for every run.  Default ε: see "Default rule" above.
+    rule_options : dict, optional
+        Keyword settings of the rule (e.g. ``{"tc": 0.5}`` for ε).
+    variant : {"jso", "lshade"}
+        Plain L-SHADE or with the jSO refinements (see the module docstring).
+    max_evaluations : int, optional
+        Total budget, polish included.  Default ``10000·D`` unless ``max_time``
+        alone is given (then the schedules run on wall time).
+    max_time : float, optional
+        Wall-clock limit in seconds (polish included).
+    max_generations, target, stagnation : optional
+        Further stops (:class:`~mechsynth.algorithms.base.Termination`);
+        ``stagnation`` counts generations without improvement of the best
+        (feasible by f, else by normalised violation).
+    pop_size : int, optional
+        Initial population ``N_init``; default ``round(pop_rate·D)`` capped at
+        ``max_pop_size`` and at ``run budget / 50`` (so that a run has at least
+        ~100 generations), never below ``min_pop_size``.
+    pop_rate : float
+        ``N_init / D`` when ``pop_size`` is not given (L-SHADE: 18).
+    max_pop_size : int
+        Cap on the default ``N_init``.
+    min_pop_size : int
+        ``N_min`` of the linear size reduction (>= 4).
+    memory_size : int, optional
+        ``H`` (default 5 for jSO, 6 for L-SHADE).
+    archive_rate : float, optional
+        Archive size / population size (default 1.0 jSO, 2.6 L-SHADE).
+    p_best : float, optional
+        pbest rate (default 0.25 for jSO, decreasing to half; 0.11 for L-SHADE).
+    restarts : int
+        Extra independent runs, the main budget split evenly.
+    restart_stagnation : int, optional
+        Restart a run after this many generations without improvement.
+    polish : bool
+        Polish the best point with SLSQP at the end.
+    polish_share : float
+        Share of the budget (evaluations, or time) reserved for the polish.
+    polish_method : {"SLSQP", "trust-constr"}
+        Local solver of the polish.
+    polish_central : bool
+        Central (instead of forward) finite differences in the polish: twice the
+        evaluations per gradient, but exact zero-residual optima (f ≤ 1e-10)
+        are reached where forward differences stall near 1e-9.
+    termination : Termination or mapping, optional
+        Alternative way to give the stops; combined with the keyword ones as
+        "whichever comes first".
+    """
+
+    name: ClassVar[str] = "lshade"
+
+    def __init__(
+        self,
+        rule: str | Rule = "epsilon",
+        rule_options: Mapping[str, Any] | None = None,
+        variant: Literal["jso", "lshade"] = "jso",
+        max_evaluations: int | None = None,
+        max_time: float | None = None,
+        max_generations: int | None = None,
+        target: float | None = None,
+        stagnation: int | None = None,
+        pop_size: int | None = None,
+        pop_rate: float = 18.0,
+        max_pop_size: int = 1000,
+        min_pop_size: int = 4,
+        memory_size: int | None = None,
+        archive_rate: float | None = None,
+        p_best: float | None = None,
+        restarts: int = 0,
+        restart_stagnation: int | None = None,
+        polish: bool = True,
+        polish_share: float = 0.1,
+        polish_method: Literal["SLSQP", "trust-constr"] = "SLSQP",
+        polish_central: bool = True,
+        termination: Termination | Mapping[str, Any] | None = None,
+    ) -> None:
+        if isinstance(rule, Rule):
+            if rule_options:
+                raise ValueError("lshade: rule_options apply to a rule given by name only")
+        elif not isinstance(rule, str) or rule not in RULES:
+            raise ValueError(f"lshade: unknown rule {rule!r}; allowed: {', '.join(RULES)}")
+        if rule_options is not None and not isinstance(rule_options, Mapping):
+            raise ValueError(f"lshade: rule_options must be a mapping, got {rule_options!r}")
+        if isinstance(rule, str):
+            try:
+                get_rule(rule, **dict(rule_options or {}))
+            except TypeError as err:
+                raise ValueError(f"lshade: bad rule_options for rule {rule!r}: {err}") from err
+        if termination is not None:
+            t = _termination(termination)
+            max_evaluations = _first(max_evaluations, t.max_evaluations, min)
+            max_time = _first(max_time, t.max_time, min)
+            max_generations = _first(max_generations, t.max_generations, min)
+            target = _first(target, t.target, max)
+            stagnation = _first(stagnation, t.stagnation, min)
+        if variant not in VARIANTS:
+            raise ValueError(
+                f"lshade: variant must be one of {', '.join(VARIANTS)}, got {variant!r}"
+            )
+        _check_int("max_evaluations", max_evaluations, 1, allow_none=True)
+        _check_float("max_time", max_time, 0.0, np.inf, lo_open=True, allow_none=True)
+        _check_int("max_generations", max_generations, 1, allow_none=True)
+        if target is not None and not (
+            isinstance(target, int | float | np.floating) and not isinstance(target, bool)
+        ):
+            raise ValueError(f"lshade: target must be a number, got {target!r}")
+        _check_int("stagnation", stagnation, 1, allow_none=True)
+        _check_int("min_pop_size", min_pop_size, 4)
+        _check_int("pop_size", pop_size, min_pop_size, allow_none=True)
+        _check_float("pop_rate", pop_rate, 0.0, 1e4, lo_open=True)
+        _check_int("max_pop_size", max_pop_size, min_pop_size)
+        jso = variant == "jso"
+        _check_int("memory_size", memory_size, 2 if jso else 1, allow_none=True)
+        _check_float("archive_rate", archive_rate, 0.0, 100.0, allow_none=True)
+        _check_float("p_best", p_best, 0.0, 1.0, lo_open=True, allow_none=True)
+        _check_int("restarts", restarts, 0)
+        _check_int("restart_stagnation", restart_stagnation, 1, allow_none=True)
+        if not isinstance(polish, bool):
+            raise ValueError(f"lshade: polish must be True or False, got {polish!r}")
+        _check_float("polish_share", polish_share, 0.0, 0.9)
+        if polish_method not in POLISH_METHODS:
+            raise ValueError(
+                f"lshade: polish_method must be one of {', '.join(POLISH_METHODS)}, "
+                f"got {polish_method!r}"
+            )
+        self.rule = rule
+        self.rule_options = dict(rule_options or {})
+        self.variant = variant
+        self.max_evaluations = None if max_evaluations is None else int(max_evaluations)
+        self.max_time = None if max_time is None else float(max_time)
+        self.max_generations = max_generations
+        self.target = None if target is None else float(target)
+        self.stagnation = stagnation
+        self.pop_size = pop_size
+        self.pop_rate = float(pop_rate)
+        self.max_pop_size = int(max_pop_size)
+        self.min_pop_size = int(min_pop_size)
+        self.memory_size = int(memory_size if memory_size is not None else (5 if jso else 6))
+        self.archive_rate = float(
+            archive_rate if archive_rate is not None else (1.0 if jso else 2.6)
+        )
+        self.p_best = float(p_best if p_best is not None else (0.25 if jso else 0.11))
+        self.restarts = int(restarts)
+        self.restart_stagnation = restart_stagnation
+        self.polish = polish
+        self.polish_share = float(polish_share)
+        self.polish_method = polish_method
+        self.polish_central = bool(polish_central)
+
+    # ---------------------------------------------------------------- settings
+    def settings(self) -> dict[str, Any]:
+        return {
+            "algorithm": self.name,
+            "rule": self.rule.name if isinstance(self.rule, Rule) else self.rule,
+            "rule_options": (
+                {k: v for k, v in self.rule.settings().items() if k != "rule"}
+                if isinstance(self.rule, Rule)
+                else dict(self.rule_options)
+            ),
+            "variant": self.variant,
+            "max_evaluations": self.max_evaluations,
+            "max_time": self.max_time,
+            "max_generations": self.max_generations,
+            "target": self.target,
+            "stagnation": self.stagnation,
+            "pop_size": self.pop_size,
+            "pop_rate": self.pop_rate,
+            "max_pop_size": self.max_pop_size,
+            "min_pop_size": self.min_pop_size,
+            "memory_size": self.memory_size,
+            "archive_rate": self.archive_rate,
+            "p_best": self.p_best,
+            "restarts": self.restarts,
+            "restart_stagnation": self.restart_stagnation,
+            "polish": self.polish,
+            "polish_share": self.polish_share,
+            "polish_method": self.polish_method,
+            "polish_central": self.polish_central,
+        }
+
+    def _new_rule(self) -> Rule:
+        if isinstance(self.rule, Rule):
+            return copy.deepcopy(self.rule)
+        return get_rule(self.rule, **self.rule_options)
+
+    def initial_pop_size(self, dim: int, budget: int | None) -> int:
+        """``N_init`` for a run of ``budget`` evaluations (None: time-driven)."""
+        if self.pop_size is not None:
+            n = self.pop_size
+        else:
+            n = min(round(self.pop_rate * dim), self.max_pop_size)
+            if budget is not None:
+                n = min(n, budget // 50)
+        return int(max(n, self.min_pop_size))
+
+    # ---------------------------------------------------------------- minimise
+    def minimize(
+        self,
+        problem: OptProblem,
+        seed: int | np.random.SeedSequence | None = None,
+        callback: Callback | None = None,
+        x0: ArrayLike | None = None,
+    ) -> OptimizeResult:
+        """Run from ``seed`` (int or SeedSequence; same seed => identical run).
+
+        ``x0`` (k, d) optionally replaces the first k random individuals of the
+        first run's initial population (clipped to the bounds): a warm start.
+        Without it the run is unchanged.
+        """
+        lo = np.asarray(problem.lower, dtype=float).reshape(-1)
+        hi = np.asarray(problem.upper, dtype=float).reshape(-1)
+        if lo.shape != hi.shape or lo.size == 0:
+            raise ValueError("lshade: problem bounds must be two 1-D arrays of the same length")
+        if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
+            raise ValueError("lshade: problem bounds must be finite")
+        if np.any(hi < lo):
+            raise ValueError("lshade: every lower bound must be <= its upper bound")
+        dim = lo.size
+        rng = np.random.default_rng(seed)
+        init = None if x0 is None else np.atleast_2d(np.asarray(x0, dtype=float))
+        if init is not None and init.shape[1] != dim:
+            raise ValueError(f"lshade: x0 must have {dim} columns, got {init.shape[1]}")
+
+        total = self.max_evaluations
+        if total is None and self.max_time is None:
+            total = 10_000 * dim
+        time_driven = total is None
+        share = self.polish_share if self.polish else 0.0
+        main_evals = None if total is None else total - round(share * total)
+        main_time = None if self.max_time is None else self.max_time * (1.0 - share)
+        runs_planned = self.restarts + 1
+        if main_evals is not None and main_evals // runs_planned < 2 * self.min_pop_size:
+            raise ValueError(
+                f"lshade: a budget of {total} evaluations leaves {main_evals} for the search "
+                f"over {runs_planned} run(s), fewer than 2·min_pop_size = "
+                f"{2 * self.min_pop_size} a run; raise max_evaluations"
+            )
+
+        term = Termination(
+            max_evaluations=total,
+            max_generations=self.max_generations,
+            max_time=self.max_time,
+            target=self.target,
+            stagnation=self.stagnation,
+        )
+        tracker = Tracker(term, callback)
+        best = _Best()
+        judge: Rule | None = None
+        judge_best: tuple[NDArray[np.float64], Evaluation] | None = None
+        runs: list[_RunInfo] = []
+        last_pop: tuple[NDArray[np.float64], Evaluation] | None = None
+        while True:
+            runs_left = max(runs_planned - len(runs), 1)
+            if main_evals is not None:
+                left = main_evals - tracker.nfev
+                run_evals: int | None = left // runs_left
+            else:
+                run_evals = None
+            run_time = None
+            if main_time is not None:
+                run_time = max(main_time - tracker.elapsed(), 0.0) / runs_left
+            rule = self._new_rule()
+            info = _RunInfo()
+            X, ev, run_best = self._run(
+                problem, lo, hi, rng, tracker, rule, best, run_evals, run_time, time_driven, info,
+                init if not runs else None,
+            )
+            runs.append(info)
+            last_pop = (X, ev)
+            if judge is None:
+                judge = copy.copy(rule)
+                judge.update(ev, 1.0)  # ε = 0: the final verdict is by feasibility first
+            # candidates of this run: its final best by rule, and the run's best by key
+            i0 = int(rule.order(ev)[0])
+            cands = [(X[i0], ev.take(np.array([i0])))]
+            if run_best.x is not None and run_best.ev is not None:
+                cands.append((run_best.x, run_best.ev))
+            for cx, cev in cands:
+                if judge_best is None or (
+                    judge.better(cev, judge_best[1])[0] and not judge.better(judge_best[1], cev)[0]
+                ):
+                    judge_best = (cx.copy(), cev)
+            if tracker.done() or info.reason in ("budget", "time"):
+                if info.reason in ("budget", "time") and len(runs) < runs_planned:
+                    if self._budget_for_another(tracker, main_evals, main_time, dim):
+                        continue
+                break
+            if info.reason == "restart" and self._budget_for_another(
+                tracker, main_evals, main_time, dim
+            ):
+                runs_planned = max(runs_planned, len(runs) + 1)
+                continue
+            break
+        assert judge is not None and judge_best is not None and last_pop is not None
+        x_best, ev_best = judge_best
+
+        polish_info: dict[str, Any] | None = None
+        stopped_by_user = tracker.message == "stopped by callback"
+        if self.polish and not stopped_by_user:
+            p_evals = None if total is None else total - tracker.nfev
+            p_time = None if self.max_time is None else self.max_time - tracker.elapsed()
+            if (p_evals is None or p_evals > dim + 1) and (p_time is None or p_time > 0):
+                pres: PolishResult = polish(
+                    problem,
+                    x_best,
+                    max_evaluations=p_evals,
+                    method=self.polish_method,
+                    central=self.polish_central,
+                    rule=judge,
+                    max_time=p_time,
+                    start=ev_best,
+                )
+                tracker.nfev += pres.nfev
+                polish_info = pres.summary()
+                if pres.improved:
+                    x_best, ev_best = pres.x.copy(), pres.evaluation
+                    if bool(ev_best.feasible[0]):
+                        tracker.best_feasible = min(tracker.best_feasible, float(ev_best.f[0]))
+            else:
+                polish_info = {"skipped": "no budget left"}
+
+        X, ev = last_pop
+        return OptimizeResult(
+            x=x_best,
+            f=float(ev_best.f[0]),
+            feasible=bool(ev_best.feasible[0]),
+            evaluation=ev_best,
+            population=X,
+            population_evaluation=ev,
+            nfev=tracker.nfev,
+            nit=tracker.gen,
+            message=tracker.message or _REASONS.get(runs[-1].reason, runs[-1].reason),
+            history=tracker.history,
+            wall_time=tracker.elapsed(),
+            extra={
+                "settings": self.settings(),
+                "rule": judge.settings(),
+                "runs": [r.as_dict() for r in runs],
+                "polish": polish_info,
+                "time_driven": time_driven,
+                "budget": total,
+            },
+        )
+
+    def _budget_for_another(
+        self,
+        tracker: Tracker,
+        main_evals: int | None,
+        main_time: float | None,
+        dim: int,
+    ) -> bool:
+        """Enough budget left for a meaningful new run (>= 20 generations of N_min)?"""
+        if tracker.done():
+            return False
+        if main_evals is not None:
+            left = main_evals - tracker.nfev
+            return left >= max(20 * self.min_pop_size, 2 * self.initial_pop_size(dim, left))
+        assert main_time is not None
+        return main_time - tracker.elapsed() > 0.05 * main_time
+
+    # -------------------------------------------------------------- one run
+    def _run(
+        self,
+        problem: OptProblem,
+        lo: NDArray[np.float64],
+        hi: NDArray[np.float64],
+        rng: np.random.Generator,
+        tracker: Tracker,
+        rule: Rule,
+        best: _Best,
+        run_evals: int | None,
+        run_time: float | None,
+        time_driven: bool,
+        info: _RunInfo,
+        init: NDArray[np.float64] | None = None,
+    ) -> tuple[NDArray[np.float64], Evaluation, _Best]:
+        dim = lo.size
+        jso = self.variant == "jso"
+        H = self.memory_size
+        n_init = self.initial_pop_size(dim, run_evals)
+        if run_evals is not None:
+            n_init = min(n_init, run_evals)
+        n_min = min(self.min_pop_size, n_init)
+        info.pop_init = n_init
+        nfev0 = tracker.nfev
+        t0 = time.perf_counter()
+        is_eps = isinstance(rule, EpsilonRule)
+
+        def progress() -> float:
+            if time_driven:
+                assert run_time is not None
+                return min((time.perf_counter() - t0) / run_time, 1.0) if run_time > 0 else 1.0
+            assert run_evals is not None
+            return min((tracker.nfev - nfev0) / run_evals, 1.0)
+
+        X = lo + rng.random((n_init, dim)) * (hi - lo)
+        if init is not None:
+            k = min(init.shape[0], n_init)
+            X[:k] = np.clip(init[:k], lo, hi)
+        ev = tracker.evaluate(problem, X)
+        rule.update(ev, progress())
+        rscale = getattr(rule, "scale", None)
+        if isinstance(rscale, np.ndarray) and rscale.shape == (ev.g.shape[1],):
+            vscale = rscale  # ε and normalised Deb: φ is then the rule's own violation
+        else:
+            vmax = np.where(np.isfinite(ev.violation), ev.violation, 0.0).max(axis=0)
+            vscale = np.where(vmax > 0, vmax, 1.0)
+        # per-individual book-keeping aligned with X: normalised violation, feasibility
+        phi = ev.total_violation(vscale)
+        feas = ev.feasible
+        run_best = _Best()
+        cand = _Best.candidate(ev, feas, phi)
+        run_best.offer(X, ev, cand)
+        improved = best.offer(X, ev, cand)
+        m_f = np.full(H, 0.3 if jso else 0.5)
+        m_cr = np.full(H, 0.8 if jso else 0.5)
+        if jso:
+            m_f[-1] = m_cr[-1] = 0.9
+        k = 0
+        archive = np.empty((0, dim))
+        since = 0
+        p_now = self.p_best
+        tracker.record(ev, improved=improved, **self._extra(rule, ev.n, p_now, m_f, m_cr))
+
+        while True:
+            if tracker.done():
+                info.reason = "terminated"
+                break
+            t = progress()
+            if t >= 1.0:
+                info.reason = "budget" if not time_driven else "time"
+                break
+            if run_time is not None and not time_driven and time.perf_counter() - t0 >= run_time:
+                info.reason = "time"
+                break
+            if self.restart_stagnation is not None and since >= self.restart_stagnation:
+                info.reason = "restart"
+                break
+            n = X.shape[0]
+            n_arc = archive.shape[0]
+            # one uniform block per generation: crossover (dim columns), then the
+            # memory slot, pbest pick, r1, r2, forced gene and the Cauchy variate of F
+            R = rng.random((n, dim + 6))
+            # ---- parameters from the success-history memories
+            r = (R[:, dim] * H).astype(np.intp)
+            mcr = m_cr[r]
+            cr = np.clip(mcr + 0.1 * rng.standard_normal(n), 0.0, 1.0)
+            cr[mcr < 0] = 0.0  # terminal value
+            mf = m_f[r]
+            F = mf + 0.1 * np.tan(np.pi * (R[:, dim + 5] - 0.5))
+            bad = np.flatnonzero(F <= 0)
+            while bad.size:
+                F[bad] = mf[bad] + 0.1 * rng.standard_cauchy(bad.size)
+                bad = bad[F[bad] <= 0]
+            np.minimum(F, 1.0, out=F)
+            if jso:
+                if t < 0.25:
+                    np.maximum(cr, 0.7, out=cr)
+                elif t < 0.5:
+                    np.maximum(cr, 0.6, out=cr)
+                if t < 0.6:
+                    np.minimum(F, 0.7, out=F)
+                fw = F * (0.7 if t < 0.2 else 0.8 if t < 0.4 else 1.2)
+                p_now = self.p_best * (1.0 - 0.5 * t)
+            else:
+                fw = F
+                p_now = self.p_best
+            # ---- current-to-pbest/1 with archive, binomial crossover
+            order = rule.order(ev)
+            n_pb = min(max(2, round(p_now * n)), n)
+            pbest = order[(R[:, dim + 1] * n_pb).astype(np.intp)]
+            idx = np.arange(n)
+            r1 = (R[:, dim + 2] * (n - 1)).astype(np.intp)
+            r1 += r1 >= idx
+            a, b = np.minimum(idx, r1), np.maximum(idx, r1)
+            r2 = (R[:, dim + 3] * (n + n_arc - 2)).astype(np.intp)
+            r2 += r2 >= a
+            r2 += r2 >= b
+            x2 = np.empty((n, dim))
+            in_pop = r2 < n
+            x2[in_pop] = X[r2[in_pop]]
+            if n_arc:
+                x2[~in_pop] = archive[r2[~in_pop] - n]
+            V = X[r1]
+            V -= x2
+            V *= F[:, None]
+            V += X
+            V += fw[:, None] * (X[pbest] - X)
+            cross = R[:, :dim] < cr[:, None]
+            cross[idx, (R[:, dim + 4] * dim).astype(np.intp)] = True
+            U = np.where(cross, V, X)
+            # ---- bound repair: midpoint of the parent and the violated bound
+            low = U < lo
+            if low.any():
+                rows, cols = np.nonzero(low)
+                U[rows, cols] = 0.5 * (lo[cols] + X[rows, cols])
+            high = U > hi
+            if high.any():
+                rows, cols = np.nonzero(high)
+                U[rows, cols] = 0.5 * (hi[cols] + X[rows, cols])
+            # ---- evaluate (truncated to the budget left)
+            if run_evals is not None and run_evals - (tracker.nfev - nfev0) < n:
+                left = run_evals - (tracker.nfev - nfev0)
+                sel = np.sort(rng.permutation(n)[:left])
+                U = U[sel]
+                ev_p = ev.take(sel)
+            else:
+                sel = idx
+                ev_p = ev
+            ev_u = tracker.evaluate(problem, U)
+            win = rule.better(ev_u, ev_p)
+            strict = win & ~rule.better(ev_p, ev_u)
+            phi_u = ev_u.total_violation(vscale)
+            feas_u = ev_u.feasible
+            # ---- memories and archive from the strict successes
+            if strict.any():
+                w = self._weights(
+                    rule, is_eps, ev_u, ev_p, strict, feas_u, feas[sel], phi_u, phi[sel], vscale
+                )
+                s_f, s_cr = F[sel][strict], cr[sel][strict]
+                new_f = float(np.dot(w, s_f * s_f) / np.dot(w, s_f))
+                new_cr = float(np.dot(w, s_cr)) if m_cr[k] >= 0 and s_cr.max() > 0 else -1.0
+                if jso:
+                    m_f[k] = 0.5 * (m_f[k] + new_f)
+                    m_cr[k] = 0.5 * (m_cr[k] + new_cr) if new_cr >= 0 else -1.0
+                    k = (k + 1) % (H - 1)
+                else:
+                    m_f[k], m_cr[k] = new_f, new_cr
+                    k = (k + 1) % H
+                archive = np.concatenate([archive, X[sel[strict]]])
+            # ---- survival
+            if win.any():
+                rows = sel[win]
+                X[rows] = U[win]
+                f_new, g_new = ev.f.copy(), ev.g.copy()
+                f_new[rows] = ev_u.f[win]
+                g_new[rows] = ev_u.g[win]
+                ev = Evaluation(f_new, g_new, ev.imaginary)
+                phi[rows] = phi_u[win]
+                feas[rows] = feas_u[win]
+            tracker.gen += 1
+            info.generations += 1
+            t = progress()
+            rule.update(ev, t)
+            # ---- linear population size reduction
+            n_new = round(n_init + (n_min - n_init) * t)
+            n_new = max(min(n_new, X.shape[0]), n_min)
+            if n_new < X.shape[0]:
+                keep = np.sort(rule.order(ev)[:n_new])
+                X, ev, phi, feas = X[keep], ev.take(keep), phi[keep], feas[keep]
+            arc_max = round(self.archive_rate * X.shape[0])
+            if archive.shape[0] > arc_max:
+                archive = archive[np.sort(rng.permutation(archive.shape[0])[:arc_max])]
+            # ---- book-keeping
+            cand = _Best.candidate(ev_u, feas_u, phi_u)
+            since = 0 if run_best.offer(U, ev_u, cand) else since + 1
+            improved = best.offer(U, ev_u, cand)
+            tracker.record(ev, improved=improved, **self._extra(rule, X.shape[0], p_now, m_f, m_cr))
+
+        info.nfev = tracker.nfev - nfev0
+        if run_best.ev is not None:
+            info.feasible = bool(run_best.ev.feasible[0])
+            info.best_f = float(run_best.ev.f[0])
+        info.memory_f = [float(v) for v in m_f]
+        info.memory_cr = [float(v) for v in m_cr]
+        return X, ev, run_best
+
+    @staticmethod
+    def _extra(
+        rule: Rule, n: int, p: float, m_f: NDArray[np.float64], m_cr: NDArray[np.float64]
+    ) -> dict[str, float]:
+        out = {
+            "pop_size": float(n),
+            "p_best": p,
+            "mean_MF": float(m_f.sum()) / m_f.size,
+            "mean_MCR": float(np.maximum(m_cr, 0.0).sum()) / m_cr.size,
+        }
+        if isinstance(rule, EpsilonRule):
+            out["epsilon"] = float(rule.eps)
+        return out
+
+    @staticmethod
+    def _weights(
+        rule: Rule,
+        is_eps: bool,
+        ev_u: Evaluation,
+        ev_p: Evaluation,
+        strict: NDArray[np.bool_],
+        feas_u: NDArray[np.bool_],
+        feas_p: NDArray[np.bool_],
+        phi_u: NDArray[np.float64],
+        phi_p: NDArray[np.float64],
+        vscale: NDArray[np.float64],
+    ) -> NDArray[np.float64]:
+        """Improvement weights of the strict successes (see the module docstring)."""
+        pu, pp = phi_u[strict], phi_p[strict]
+        by_f = (feas_u[strict] & feas_p[strict]) | (pu == pp)
+        if is_eps:
+            assert isinstance(rule, EpsilonRule)
+            if rule.scale is vscale:
+                eu, ep = pu, pp
+            else:
+                eu, ep = rule.violation(ev_u)[strict], rule.violation(ev_p)[strict]
+            by_f |= (eu <= rule.eps) & (ep <= rule.eps)
+        with np.errstate(invalid="ignore"):
+            delta = np.where(by_f, np.abs(ev_p.f[strict] - ev_u.f[strict]), np.abs(pp - pu))
+        n = delta.shape[0]
+        w = np.empty(n)
+        for grp in (by_f, ~by_f):
+            m = int(grp.sum())
+            if not m:
+                continue
+            d = delta[grp]
+            fin = np.isfinite(d)
+            if not fin.all():
+                d = np.where(fin, d, d[fin].max() if fin.any() else 1.0)
+            s = d.sum()
+            w[grp] = (d / s if s > 0 and np.isfinite(s) else np.full(m, 1.0 / m)) * (m / n)
+        return w

@@ -1,0 +1,268 @@
+"""L-SHADE / jSO on constrained problems with known optima, and its contracts."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+
+from cec_problems import PROBLEMS, CECProblem, CountingProblem
+from mechsynth.algorithms.base import OptimizeResult
+from mechsynth.algorithms.lshade import LShade
+from mechsynth.algorithms.selection import get_rule
+from mechsynth.evaluation import Evaluation
+
+RULES = ("epsilon", "deb", "seed002")
+#: every seed 0..9 of every rule met these at this budget (worst seen: 6e-10,
+#: the pressure vessel 5e-9); the tolerance leaves a margin of ~20.
+BUDGET = 10_000
+TOL = 1e-7
+
+
+def rel_err(p: CECProblem, r: OptimizeResult) -> float:
+    return (r.f - p.f_star) / abs(p.f_star)
+
+
+@pytest.mark.parametrize("rule", RULES)
+@pytest.mark.parametrize("name", sorted(PROBLEMS))
+def test_reaches_known_optimum_with_polish(name: str, rule: str) -> None:
+    p = CountingProblem(PROBLEMS[name])
+    r = LShade(rule=rule, max_evaluations=BUDGET).minimize(p, seed=1)
+    assert r.feasible, r.evaluation.g
+    assert np.all(r.evaluation.g <= 0)
+    assert abs(rel_err(p.problem, r)) <= TOL, (r.f, p.problem.f_star)
+    # never better than the true optimum by more than round-off
+    assert rel_err(p.problem, r) > -1e-12
+    # budget honoured and reported, polish included
+    assert r.nfev == p.rows <= BUDGET
+    assert r.extra["polish"]["nfev"] >= 0
+    # the polish never returns a worse or less feasible point
+    pol = r.extra["polish"]
+    assert pol["feasible"] or not pol["feasible_start"]
+    if pol["feasible_start"]:
+        assert pol["f"] <= pol["f_start"]
+
+
+@pytest.mark.parametrize("rule", ["epsilon", "deb"])
+@pytest.mark.parametrize("name", ["g04", "g06", "g09", "pressure_vessel"])
+def test_search_alone_reaches_optimum(name: str, rule: str) -> None:
+    """Without the polish the evolutionary search itself gets there (larger budget)."""
+    p = PROBLEMS[name]
+    r = LShade(rule=rule, max_evaluations=30_000, polish=False).minimize(p, seed=2)
+    assert r.feasible
+    assert abs(rel_err(p, r)) <= 1e-6
+    assert r.extra["polish"] is None
+
+
+def test_polish_improves_on_search() -> None:
+    p = PROBLEMS["g07"]
+    with_p = LShade(max_evaluations=BUDGET).minimize(p, seed=3)
+    pol = with_p.extra["polish"]
+    assert pol["improved"] and pol["f"] < pol["f_start"]
+    assert with_p.f == pol["f"]
+
+
+def test_same_seed_identical_run() -> None:
+    p = PROBLEMS["g09"]
+    a = LShade(max_evaluations=4000).minimize(p, seed=123)
+    b = LShade(max_evaluations=4000).minimize(p, seed=123)
+    np.testing.assert_array_equal(a.x, b.x)
+    np.testing.assert_array_equal(a.population, b.population)
+    np.testing.assert_array_equal(a.population_evaluation.f, b.population_evaluation.f)
+    assert a.history == b.history
+    assert a.nfev == b.nfev and a.nit == b.nit
+    c = LShade(max_evaluations=4000).minimize(p, seed=124)
+    assert not np.array_equal(a.population, c.population)
+
+
+def test_seed_sequence_and_generator_seeds() -> None:
+    p = PROBLEMS["g06"]
+    alg = LShade(max_evaluations=2000, polish=False)
+    a = alg.minimize(p, seed=np.random.SeedSequence(7))
+    b = alg.minimize(p, seed=np.random.SeedSequence(7))
+    np.testing.assert_array_equal(a.population, b.population)
+
+
+@pytest.mark.parametrize("rule", RULES)
+def test_one_evaluate_call_per_generation(rule: str) -> None:
+    p = CountingProblem(PROBLEMS["g04"])
+    r = LShade(rule=rule, max_evaluations=3000, polish=False).minimize(p, seed=0)
+    assert p.calls == r.nit + 1  # initial population + one call a generation
+    assert r.nfev == p.rows == 3000  # the last generation is truncated to the budget
+    assert len(r.history) == r.nit + 1
+    sizes = [h["pop_size"] for h in r.history]
+    assert sizes[0] == LShade().initial_pop_size(5, 3000)
+    assert sizes[-1] == 4  # linear population size reduction down to N_min
+    assert all(a >= b for a, b in itertools.pairwise(sizes))
+
+
+def test_epsilon_schedule_reaches_zero() -> None:
+    r = LShade(rule="epsilon", max_evaluations=3000, polish=False).minimize(
+        PROBLEMS["g06"], seed=0
+    )
+    eps = [h["epsilon"] for h in r.history]
+    assert eps[0] > 0 and eps[-1] == 0.0
+
+
+def test_rule_options_are_passed() -> None:
+    alg = LShade(rule="epsilon", rule_options={"tc": 0.2, "cp": 2.0}, max_evaluations=2000)
+    r = alg.minimize(PROBLEMS["g06"], seed=0)
+    assert r.extra["rule"]["tc"] == 0.2 and r.extra["rule"]["cp"] == 2.0
+
+
+def test_restarts_split_budget_and_keep_best() -> None:
+    p = CountingProblem(PROBLEMS["g08"])
+    r = LShade(restarts=2, max_evaluations=6000).minimize(p, seed=0)
+    runs = r.extra["runs"]
+    assert len(runs) == 3
+    assert all(run["reason"] == "budget" for run in runs)
+    assert r.nfev == p.rows <= 6000
+    assert r.feasible and abs(rel_err(p.problem, r)) <= TOL
+    # the kept best is at least as good as every run's best
+    assert all(r.f <= run["best_f"] for run in runs if run["feasible"])
+
+
+def test_restart_on_stagnation_uses_budget_left() -> None:
+    p = CountingProblem(PROBLEMS["g06"])
+    r = LShade(restart_stagnation=15, max_evaluations=20_000, polish=False).minimize(p, seed=0)
+    runs = r.extra["runs"]
+    assert len(runs) >= 2
+    assert runs[0]["reason"] == "restart"
+    assert sum(run["nfev"] for run in runs) == r.nfev == p.rows <= 20_000
+    assert r.feasible
+
+
+def test_target_stops_early() -> None:
+    p = PROBLEMS["g06"]
+    target = p.f_star + 1e-3 * abs(p.f_star)
+    r = LShade(max_evaluations=50_000, target=target, polish=False).minimize(p, seed=0)
+    assert r.f <= target
+    assert r.nfev < 50_000
+    assert "target" in r.message
+
+
+def test_stagnation_stops() -> None:
+    r = LShade(max_evaluations=100_000, stagnation=10, polish=False).minimize(
+        PROBLEMS["g08"], seed=0
+    )
+    assert "no improvement" in r.message and r.nfev < 100_000
+
+
+def test_callback_can_stop_and_sees_progress() -> None:
+    seen: list[dict] = []
+
+    def cb(info: dict) -> bool:
+        seen.append(info)
+        return info["gen"] >= 5
+
+    r = LShade(max_evaluations=10_000).minimize(PROBLEMS["g04"], seed=0, callback=cb)
+    assert r.nit == 5 and r.message == "stopped by callback"
+    assert r.extra["polish"] is None  # a user stop skips the polish
+    assert [s["gen"] for s in seen] == list(range(6))
+    assert all("nfev" in s and "best_f" in s for s in seen)
+
+
+def test_time_driven_run() -> None:
+    p = PROBLEMS["g09"]
+    r = LShade(max_time=0.6).minimize(p, seed=0)
+    assert r.extra["time_driven"] and r.wall_time < 3.0
+    assert r.history[-1]["pop_size"] <= 6  # the size reduction ran on the clock
+    assert r.feasible
+
+
+def test_imaginary_designs_never_win() -> None:
+    """NaN constraints / non-finite objectives (non-assemblable designs) are handled."""
+
+    class Holey:
+        lower = np.array([-2.0, -2.0])
+        upper = np.array([2.0, 2.0])
+
+        def evaluate(self, X: np.ndarray) -> Evaluation:
+            X = np.atleast_2d(X)
+            rad = 1.0 - X[:, 0] ** 2  # "radicand": imaginary where negative
+            with np.errstate(invalid="ignore"):
+                f = np.sqrt(rad) + (X[:, 1] - 1.0) ** 2
+            g = np.stack([-rad, X[:, 0] + X[:, 1] - 1.0], axis=1)
+            g[rad < 0, 1] = np.nan
+            return Evaluation(f, g, np.array([True, False]))
+
+    for rule in RULES:
+        r = LShade(rule=rule, max_evaluations=3000).minimize(Holey(), seed=0)
+        assert r.feasible and np.isfinite(r.f)
+        # optimum: x0 = ±1 (sqrt term 0) with x0 + x1 <= 1 -> x = (-1, 1), f = 0
+        assert abs(r.f) < 1e-6, (rule, r.x, r.f)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"rule": "nope"}, "unknown rule"),
+        ({"rule_options": {"theta": 2.0}}, "theta"),
+        ({"rule_options": {"bogus": 1}}, "rule_options"),
+        ({"variant": "shade"}, "variant"),
+        ({"max_evaluations": 0}, "max_evaluations"),
+        ({"max_evaluations": 1.5}, "max_evaluations"),
+        ({"max_time": -1.0}, "max_time"),
+        ({"pop_size": 3}, "pop_size"),
+        ({"min_pop_size": 3}, "min_pop_size"),
+        ({"memory_size": 1}, "memory_size"),
+        ({"variant": "lshade", "memory_size": 0}, "memory_size"),
+        ({"p_best": 0.0}, "p_best"),
+        ({"archive_rate": -1}, "archive_rate"),
+        ({"restarts": -1}, "restarts"),
+        ({"polish": "yes"}, "polish"),
+        ({"polish_share": 0.95}, "polish_share"),
+        ({"polish_method": "BFGS"}, "polish_method"),
+        ({"target": "low"}, "target"),
+        ({"stagnation": 0}, "stagnation"),
+    ],
+)
+def test_bad_settings_raise(kwargs: dict, match: str) -> None:
+    with pytest.raises(ValueError, match=match):
+        LShade(**kwargs)
+
+
+def test_too_small_budget_and_bad_bounds_raise() -> None:
+    with pytest.raises(ValueError, match="raise max_evaluations"):
+        LShade(max_evaluations=7, polish=False).minimize(PROBLEMS["g06"], seed=0)
+
+    class Bad:
+        lower = np.array([0.0, 1.0])
+        upper = np.array([1.0, 0.0])
+
+        def evaluate(self, X: np.ndarray) -> Evaluation:  # pragma: no cover - never reached
+            raise AssertionError
+
+    with pytest.raises(ValueError, match="lower bound"):
+        LShade(max_evaluations=100).minimize(Bad(), seed=0)
+
+
+def test_settings_roundtrip() -> None:
+    alg = LShade(rule="deb", variant="lshade", max_evaluations=1234, restarts=1)
+    s = alg.settings()
+    assert s["algorithm"] == "lshade" and s["rule"] == "deb" and s["variant"] == "lshade"
+    assert s["memory_size"] == 6 and s["archive_rate"] == 2.6 and s["p_best"] == 0.11
+    kwargs = {k: v for k, v in s.items() if k != "algorithm"}
+    assert LShade(**kwargs).settings() == s
+    assert get_rule(s["rule"]).name == "deb"
+
+
+def test_termination_mapping_and_rule_instance() -> None:
+    alg = LShade(
+        rule=get_rule("epsilon", tc=0.3),
+        termination={"max_evaluations": 3000, "target": -1e9},
+        max_evaluations=5000,
+        restarts=1,
+    )
+    s = alg.settings()
+    assert s["max_evaluations"] == 3000 and s["target"] == -1e9  # whichever comes first
+    assert s["rule"] == "epsilon" and s["rule_options"]["tc"] == 0.3
+    p = CountingProblem(PROBLEMS["g06"])
+    r = alg.minimize(p, seed=0)
+    assert r.nfev == p.rows <= 3000 and len(r.extra["runs"]) == 2
+    assert alg.rule.scale is None  # the given instance is copied, never fitted in place
+    with pytest.raises(ValueError, match="unknown key"):
+        LShade(termination={"max_evals": 10})
+    with pytest.raises(ValueError, match="rule_options"):
+        LShade(rule=get_rule("deb"), rule_options={"normalize": False})

@@ -1,0 +1,218 @@
+"""The SLSQP / trust-constr polish: accuracy, evaluation accounting, and its guarantee."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from cec_problems import PROBLEMS, CECProblem, CountingProblem
+from mechsynth.algorithms.polish import polish
+from mechsynth.algorithms.selection import DebRule, EpsilonRule, Rule, Seed002Rule
+from mechsynth.evaluation import Evaluation
+
+
+class Recording(CountingProblem):
+    """Counts, and records the size of every evaluate call."""
+
+    def __init__(self, problem: CECProblem) -> None:
+        super().__init__(problem)
+        self.batches: list[int] = []
+
+    def evaluate(self, X: np.ndarray) -> Evaluation:
+        X = np.atleast_2d(X)
+        self.batches.append(X.shape[0])
+        return super().evaluate(X)
+
+
+def near_optimum(p: CECProblem, scale: float, seed: int) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    x = p.x_star + scale * (p.upper - p.lower) * rng.standard_normal(p.dim)
+    return np.clip(x, p.lower, p.upper)
+
+
+def not_worse(rule: Rule, res: Evaluation, start: Evaluation) -> bool:
+    """``res`` is not strictly worse than ``start`` under ``rule``."""
+    return not (rule.better(start, res)[0] and not rule.better(res, start)[0])
+
+
+@pytest.mark.parametrize("name", sorted(set(PROBLEMS) - {"g08"}))
+def test_polish_converges_from_nearby_start(name: str) -> None:
+    """g08 is left out: it is multimodal at this distance (tested from closer below)."""
+    p = PROBLEMS[name]
+    for seed in range(3):
+        r = polish(p, near_optimum(p, 0.01, seed), max_evaluations=3000)
+        assert r.evaluation.feasible[0]
+        assert abs(r.f - p.f_star) <= 1e-8 * abs(p.f_star), (seed, r.f, r.message)
+        assert r.improved
+
+
+def test_polish_g08_from_close_start_and_trust_constr() -> None:
+    p = PROBLEMS["g08"]
+    x0 = near_optimum(p, 0.002, 0)
+    for method in ("SLSQP", "trust-constr"):
+        r = polish(p, x0, max_evaluations=3000, method=method)
+        assert r.evaluation.feasible[0] and abs(r.f - p.f_star) <= 1e-8 * abs(p.f_star)
+
+
+@pytest.mark.parametrize("name", ["g04", "g09", "pressure_vessel"])
+def test_trust_constr_option(name: str) -> None:
+    p = PROBLEMS[name]
+    r = polish(p, near_optimum(p, 0.01, 1), max_evaluations=3000, method="trust-constr")
+    assert r.method == "trust-constr" and r.evaluation.feasible[0]
+    assert abs(r.f - p.f_star) <= 1e-5 * abs(p.f_star)
+
+
+@pytest.mark.parametrize("central", [False, True])
+def test_evaluations_counted_and_batched(central: bool) -> None:
+    p = Recording(PROBLEMS["g07"])
+    d = p.problem.dim
+    r = polish(p, near_optimum(p.problem, 0.01, 0), max_evaluations=5000, central=central)
+    assert r.nfev == p.rows <= 5000
+    # single points (f and g together) and whole finite-difference stencils in one call
+    stencil = 2 * d if central else d
+    assert set(p.batches) <= set(range(1, stencil + 1))
+    assert stencil in p.batches
+    assert p.batches.count(stencil) >= r.nit  # at least one gradient an iteration
+    # the cache: f, g and their Jacobian never cost a second evaluation of a point
+    assert p.rows < (r.nit + 2) * (stencil + 4) * 3
+
+
+def test_budget_is_a_hard_cap() -> None:
+    p = CountingProblem(PROBLEMS["g09"])
+    x0 = near_optimum(p.problem, 0.05, 0)
+    for budget in (1, 2, 7, 8, 9, 30, 100):
+        p.rows = 0
+        r = polish(p, x0, max_evaluations=budget)
+        assert r.nfev == p.rows <= budget
+    full = polish(p, x0, max_evaluations=None)
+    assert full.nfev > 100
+
+
+def test_given_start_evaluation_is_not_recounted() -> None:
+    p = CountingProblem(PROBLEMS["g04"])
+    x0 = near_optimum(p.problem, 0.01, 0)
+    ev0 = p.problem.evaluate(x0[None, :])
+    r = polish(p, x0, max_evaluations=500, start=ev0)
+    assert r.nfev == p.rows
+    assert r.start_evaluation.f[0] == ev0.f[0]
+
+
+def test_start_outside_bounds_is_clipped() -> None:
+    p = PROBLEMS["g06"]
+    x0 = np.array([5.0, 150.0])  # both coordinates outside [13, 100] x [0, 100]
+    r = polish(p, x0, max_evaluations=2000)
+    np.testing.assert_array_equal(r.x0, [13.0, 100.0])
+    assert np.all(r.x >= p.lower) and np.all(r.x <= p.upper)
+
+
+def test_infeasible_start_is_made_feasible() -> None:
+    p = PROBLEMS["g06"]
+    x0 = np.array([20.0, 20.0])  # violates g1 (outside the small crescent)
+    assert not p.evaluate(x0[None, :]).feasible[0]
+    r = polish(p, x0, max_evaluations=3000)
+    assert r.evaluation.feasible[0] and r.improved
+
+
+class Nasty:
+    """Objective and constraints that defeat a smooth local solver.
+
+    A staircase objective (zero gradient almost everywhere, jumps), NaN
+    constraints in a band (non-assemblable designs), +inf objective in a corner.
+    """
+
+    lower = np.array([-3.0, -3.0, -3.0])
+    upper = np.array([3.0, 3.0, 3.0])
+
+    def evaluate(self, X: np.ndarray) -> Evaluation:
+        X = np.atleast_2d(X)
+        f = np.floor(4 * X[:, 0]) + np.sin(7 * X[:, 1]) * np.abs(X[:, 2]) ** 0.5
+        f = np.where(X[:, 0] + X[:, 1] > 4.0, np.inf, f)
+        g = np.stack([X[:, 0] ** 2 + X[:, 1] ** 2 - 4.0, 1.0 - X[:, 2] ** 2], axis=1)
+        band = np.abs(X[:, 1] - 0.5) < 0.3
+        g[band, 0] = np.nan
+        return Evaluation(f, g, np.array([True, False]))
+
+
+def test_nasty_problem_does_not_crash_and_does_not_worsen() -> None:
+    p = Nasty()
+    rule = DebRule()
+    for x0 in ([0.1, 0.5, 2.0], [2.9, 2.9, 0.0], [0.0, 0.0, 0.0], [-1.0, 1.5, 1.2]):
+        x0 = np.array(x0)
+        ev0 = p.evaluate(x0[None, :])
+        rule.update(ev0, 0.0)
+        r = polish(p, x0, max_evaluations=400, rule=rule)
+        assert not_worse(rule, r.evaluation, r.start_evaluation), (x0, r.message)
+        np.testing.assert_array_equal(p.evaluate(r.x[None, :]).f, r.evaluation.f)
+
+
+def _fitted_rule(kind: str, ev: Evaluation) -> Rule:
+    rule: Rule = {"deb": DebRule, "epsilon": EpsilonRule, "seed002": Seed002Rule}[kind]()
+    rule.update(ev, 1.0)
+    return rule
+
+
+@settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    name=st.sampled_from(sorted(PROBLEMS)),
+    u=st.lists(st.floats(0.0, 1.0), min_size=13, max_size=13),
+    budget=st.integers(1, 200),
+    kind=st.sampled_from(["deb", "epsilon", "seed002", "default"]),
+    method=st.sampled_from(["SLSQP", "SLSQP", "trust-constr"]),
+)
+def test_property_never_worse_than_start(
+    name: str, u: list[float], budget: int, kind: str, method: str
+) -> None:
+    """From any start, on any budget, the result is never worse under the rule."""
+    p = CountingProblem(PROBLEMS[name])
+    lo, hi = p.lower, p.upper
+    x0 = lo + np.asarray(u[: lo.size]) * (hi - lo)
+    pop = p.problem.evaluate(lo + np.random.default_rng(0).random((30, lo.size)) * (hi - lo))
+    rule = None if kind == "default" else _fitted_rule(kind, pop)
+    r = polish(p, x0, max_evaluations=budget, rule=rule, method=method, maxiter=50)
+    judge = rule if rule is not None else _fitted_rule("deb", r.start_evaluation)
+    assert not_worse(judge, r.evaluation, r.start_evaluation)
+    assert r.nfev == p.rows <= budget
+    assert np.all(r.x >= lo) and np.all(r.x <= hi)
+    # the returned evaluation is the point's own
+    np.testing.assert_array_equal(p.problem.evaluate(r.x[None, :]).f, r.evaluation.f)
+    if r.improved:
+        assert judge.better(r.evaluation, r.start_evaluation)[0]
+
+
+def test_time_limit() -> None:
+    p = PROBLEMS["g07"]
+    r = polish(p, near_optimum(p, 0.05, 0), max_evaluations=None, max_time=1e-9)
+    assert "time" in r.message and r.nfev <= 1
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"method": "BFGS"}, "method"),
+        ({"max_evaluations": -1}, "max_evaluations"),
+        ({"max_evaluations": 2.5}, "max_evaluations"),
+        ({"max_evaluations": 0}, "max_evaluations"),
+        ({"ftol": 0.0}, "ftol"),
+        ({"maxiter": 0}, "maxiter"),
+        ({"fd_step": 1.0}, "fd_step"),
+        ({"margin": -1.0}, "margin"),
+        ({"rounds": 0}, "rounds"),
+        ({"patience": 0}, "patience"),
+        ({"initial_step": 0.0}, "initial_step"),
+    ],
+)
+def test_bad_arguments_raise(kwargs: dict, match: str) -> None:
+    p = PROBLEMS["g06"]
+    kw = {"max_evaluations": 100, **kwargs}
+    with pytest.raises(ValueError, match=match):
+        polish(p, p.x_star, **kw)
+
+
+def test_bad_start_raises() -> None:
+    p = PROBLEMS["g06"]
+    with pytest.raises(ValueError, match="entries"):
+        polish(p, np.zeros(3), max_evaluations=10)
+    with pytest.raises(ValueError, match="finite"):
+        polish(p, np.array([np.nan, 1.0]), max_evaluations=10)
