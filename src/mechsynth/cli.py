@@ -39,7 +39,6 @@ def _problem_settings(name: str, **opts: Any) -> dict[str, Any]:
     allowed = {
         "knee": ("length_max", "pivot_box"),
         "biped": ("length_max",),
-        "path": ("length_max", "pivot_box"),
     }.get(name, ())
     out = {}
     for k, v in opts.items():
@@ -254,13 +253,14 @@ def run_cmd(target: str, algorithm: str | None, seed: int, population: int | Non
             seed = spec.seed
         out = out or spec.out
     elif target == "path":
-        from .problemfile import path_problem_from_cli
+        from .problemfile import path_problem
 
         if not targets:
             raise UserError("problem 'path' needs --targets FILE.csv (x,y columns)")
-        problem = path_problem_from_cli(targets, timing=timing, unit=unit,
-                                        **_problem_settings("path", length_max=length_max,
-                                                            pivot_box=pivot_box))
+        if length_max is not None or pivot_box is not None:
+            raise UserError("--length-max/--pivot-box do not apply to 'path'; use a problem "
+                            "file's [bounds] (mechsynth example path)")
+        problem = path_problem(targets, unit=unit or "m", timing=timing)
     else:
         if targets or timing or unit:
             raise UserError("--targets/--timing/--unit apply to the 'path' problem only")
@@ -383,6 +383,9 @@ def example_cmd(name: str) -> None:
 
 def _register_optional() -> None:
     """Attach command groups that live in their own layers (studies, fronts)."""
+    from .front import front_command
+
+    cli.add_command(front_command, "front")
     try:
         from .study.cli import runs_group, study_command
     except ImportError:  # pragma: no cover - study layer missing

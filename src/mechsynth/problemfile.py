@@ -1,0 +1,1228 @@
+"""Problem files (TOML) and CSV targets: parse, validate, build the problem and algorithm.
+
+A problem file is data: it is parsed with :mod:`tomllib` and checked by the
+explicit schema below; nothing in it is executed or imported.  Every defect is
+reported as one :class:`~mechsynth.errors.UserError` that names the file, the
+key (and its line where it can be found) or the CSV line, what was found and
+what is allowed.  Loading writes nothing.
+
+Layout
+------
+::
+
+    [problem]                 # required
+    type = "path"             # "path" | "knee" | "biped"   (required)
+    mechanism = "fourbar"     # optional: "fourbar" (path), "watt1" (knee), "eightbar" (biped)
+    title = "..."             # optional
+    # knee / biped: the problem's own settings go here too (see below)
+
+    [units]                   # required
+    length = "mm"             # "mm" | "m": every length in the file (and the CSV)
+    angle = "deg"             # "deg" | "rad": every angle in the file
+
+    [targets]                 # path (required), knee (optional): one of
+    points = [[x, y], ...]    #   inline points, or
+    csv = "points.csv"        #   a CSV file, relative to this file
+    closed = "auto"           # path: "auto" | true | false
+
+    [timing]                  # path only; default mode "free"
+    mode = "free"             # "free" | "absolute" | "increments"
+    variables = "increments"  # free: "increments" | "angles" (crank-angle encoding)
+    angles = [...]            # absolute: one crank angle per target row
+    start = "free"            # increments: a number or "free" (a design variable)
+    increments = [...]        # increments: one per consecutive pair of rows …
+    step = 30.0               # … or one value repeated
+
+    [constraints]             # path only; every key optional
+    grashof = true            # see mechsynth.problems.path
+    crank_shortest = true
+    full_rotation = false
+    order = true
+    motion_assembly = true
+    transmission = true
+    transmission_range = [30, 150]
+    circuit = "free"          # 1 | -1 | "free"
+    direction = "either"      # "either" | "ccw" | "cw"
+
+    [bounds]                  # path only: [min, max] per variable or group
+    lengths = [1, 400]        # r1..r4 (min > 0); also r1, r2, r3, r4
+    pivot = [-500, 500]       # x0 and y0; also x0, y0
+    rcx = [-400, 400]         # also rcy, theta0, theta2 (the absolute crank
+                              # angle variables), dtheta2 (all increments),
+                              # theta2_1.., dtheta2_2.., theta2_start, sigma,
+                              # rotation: any variable of the problem
+
+    [algorithm]
+    name = "lshade"           # "ga" | "de" | "lshade" (default "lshade")
+    seed = 1                  # integer >= 0, optional
+    [algorithm.settings]      # keyword settings of the algorithm
+    max_evaluations = 200000
+
+    [output]
+    dir = "runs/path"         # optional, relative to this file
+
+Knee and biped files put the problem's keyword settings (those of
+:class:`~mechsynth.problems.knee.KneeProblem` /
+:class:`~mechsynth.problems.biped.BipedProblem`) in ``[problem]`` next to
+``type``; unknown names are rejected against the constructor's signature.  Their
+length settings are given in ``[units].length`` and converted to the problem's
+own unit (knee: mm, biped: m); angle settings (radian tolerances) in
+``[units].angle``; a setting whose name ends in ``_deg`` is in degrees by its
+name.
+
+CSV targets
+-----------
+Comma-, semicolon- or tab-separated; ``#`` comment lines and blank lines are
+skipped.  Either exactly two numeric columns without a header, or a header
+naming an ``x`` and a ``y`` column (other columns ignored), optionally with a
+unit: ``x_mm``, ``x [m]``, ``x (mm)``; a unit in the header is converted to the
+file's length unit.
+"""
+
+from __future__ import annotations
+
+import csv
+import inspect
+import io
+import json
+import math
+import re
+import tomllib
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field, replace
+from importlib import import_module, resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .errors import UserError
+from .problems.base import DesignError, Problem
+
+__all__ = [
+    "ANGLE_UNITS",
+    "EXAMPLES",
+    "LENGTH_UNITS",
+    "MECHANISMS",
+    "PROBLEM_TYPES",
+    "ProblemSpec",
+    "example_names",
+    "example_text",
+    "load_problem_file",
+    "parse_problem_text",
+    "parse_targets_csv",
+    "parse_timing",
+    "path_problem",
+    "read_targets_csv",
+]
+
+#: problem types a file may name -> "module:Class".
+PROBLEM_TYPES: dict[str, str] = {
+    "path": "mechsynth.problems.path:FourBarPathProblem",
+    "knee": "mechsynth.problems.knee:KneeProblem",
+    "biped": "mechsynth.problems.biped:BipedProblem",
+}
+#: problem type -> the mechanism it synthesises (the optional ``[problem].mechanism``).
+MECHANISMS: dict[str, str] = {"path": "fourbar", "knee": "watt1", "biped": "eightbar"}
+#: length unit -> metres per unit.
+LENGTH_UNITS: dict[str, float] = {"m": 1.0, "mm": 1e-3}
+#: angle unit -> radians per unit.
+ANGLE_UNITS: dict[str, float] = {"deg": math.pi / 180.0, "rad": 1.0}
+#: shipped example files (package data ``mechsynth/examples/NAME.toml``).
+EXAMPLES: tuple[str, ...] = ("path", "knee", "biped")
+#: default algorithm of a file that names none.
+DEFAULT_ALGORITHM = "lshade"
+
+#: unit kind of the knee/biped settings converted from the file's units
+#: (a problem class may instead declare a ``setting_units`` class attribute).
+SETTING_UNITS: dict[str, dict[str, str]] = {
+    "knee": {
+        "length_max": "length",
+        "pivot_box": "length",
+        "grashof_margin": "length",
+        "flexion_tol": "angle",
+    },
+    "biped": {
+        "length_max": "length",
+        "step_length": "length",
+        "swing_height": "length",
+        "y_ini": "length",
+        "morphology_floor": "length",
+    },
+}
+
+_PATH_SWITCHES = (
+    "grashof",
+    "crank_shortest",
+    "full_rotation",
+    "order",
+    "motion_assembly",
+    "transmission",
+)
+_LENGTH_BOUNDS = ("lengths", "r1", "r2", "r3", "r4")
+
+
+# =============================================================== the spec
+@dataclass(frozen=True)
+class ProblemSpec:
+    """A validated problem file: the problem, the algorithm to run, the seed.
+
+    Attributes
+    ----------
+    problem : Problem
+        The problem instance (lengths in ``problem.length_unit``).
+    algorithm : str
+        Registered algorithm name (``"ga"``, ``"de"``, ``"lshade"``).
+    algorithm_settings : dict
+        Keyword settings of the algorithm (already validated by instantiating it).
+    seed : int or None
+        Seed of the run (``None``: the caller chooses).
+    out_dir : Path or None
+        Output folder (resolved against the file's folder), if the file names one.
+    source : Path or None
+        The file that was read (``None`` for text parsed directly).
+    problem_type : str
+        ``"path"``, ``"knee"`` or ``"biped"``.
+    problem_settings : dict
+        The keyword settings the problem was built with (internal units).
+    title : str or None
+        The file's ``[problem].title``.
+    """
+
+    problem: Problem
+    algorithm: str
+    algorithm_settings: dict[str, Any]
+    seed: int | None
+    out_dir: Path | None
+    source: Path | None
+    problem_type: str = "path"
+    problem_settings: dict[str, Any] = field(default_factory=dict)
+    title: str | None = None
+
+    def make_algorithm(self) -> Any:
+        """A fresh algorithm instance with :attr:`algorithm_settings`."""
+        from .algorithms import get_algorithm
+
+        return get_algorithm(self.algorithm, **self.algorithm_settings)
+
+
+# ============================================================ error helper
+class _Ctx:
+    """Where we are (file name and text) and how to say what is wrong."""
+
+    def __init__(self, source: str, text: str = "") -> None:
+        self.source = source
+        self.lines = text.splitlines()
+
+    def line_of(self, path: Sequence[str]) -> int | None:
+        """Best-effort 1-based line of the key ``path`` (``("bounds", "r1")``)."""
+        if not path or not self.lines:
+            return None
+        header = re.compile(r"^\s*\[\[?\s*([^\]]+?)\s*\]\]?\s*(#.*)?$")
+
+        def keyre(k: str) -> re.Pattern[str]:
+            q = re.escape(k)
+            return re.compile(rf"^\s*(?:{q}|\"{q}\"|'{q}')\s*(?:=|\.)")
+
+        # deepest table header that is a prefix of path, then the remaining key
+        for depth in range(len(path), 0, -1):
+            name = ".".join(path[:depth])
+            for i, ln in enumerate(self.lines):
+                m = header.match(ln)
+                if m and re.sub(r"\s+", "", m.group(1).replace('"', "")) == name:
+                    if depth == len(path):
+                        return i + 1
+                    rx = keyre(path[depth])
+                    for j in range(i + 1, len(self.lines)):
+                        if header.match(self.lines[j]):
+                            break
+                        if rx.match(self.lines[j]):
+                            return j + 1
+                    return i + 1
+        rx = keyre(path[0])
+        for i, ln in enumerate(self.lines):
+            if header.match(ln):
+                break
+            if rx.match(ln):
+                return i + 1
+        return None
+
+    def fail(
+        self,
+        path: Sequence[str],
+        what: str,
+        found: Any = None,
+        allowed: str | None = None,
+        *,
+        show_found: bool = True,
+    ) -> UserError:
+        where = _where(path)
+        line = self.line_of(path)
+        loc = f"{self.source}: {where}" if where else self.source
+        if line is not None:
+            loc += f" (line {line})"
+        msg = f"{loc}: {what}"
+        if show_found:
+            msg += f"; found {_show(found)}"
+        if allowed:
+            msg += f"; allowed: {allowed}"
+        return UserError(msg)
+
+
+def _key(k: str) -> str:
+    """A key as TOML would write it: bare if it can be, else quoted and escaped."""
+    return k if re.fullmatch(r"[A-Za-z0-9_-]+", k) else json.dumps(k)
+
+
+def _where(path: Sequence[str]) -> str:
+    if not path:
+        return ""
+    if len(path) == 1:
+        return f"[{_key(path[0])}]"
+    return f"[{'.'.join(map(_key, path[:-1]))}] key '{_key(path[-1])}'"
+
+
+def _show(v: Any) -> str:
+    if isinstance(v, dict):
+        s = "a table {" + ", ".join(map(str, list(v)[:6])) + (", …}" if len(v) > 6 else "}")
+        return s
+    if isinstance(v, list):
+        s = repr(v)
+        return f"a list {s if len(s) <= 60 else s[:57] + '...'}"
+    s = repr(v)
+    return s if len(s) <= 60 else s[:57] + "..."
+
+
+def _type_name(v: Any) -> str:
+    return {
+        bool: "boolean",
+        int: "integer",
+        float: "float",
+        str: "string",
+        list: "array",
+        dict: "table",
+    }.get(type(v), type(v).__name__)
+
+
+# ========================================================== value checks
+def _is_num(v: Any) -> bool:
+    return isinstance(v, int | float) and not isinstance(v, bool)
+
+
+def _table(ctx: _Ctx, v: Any, path: Sequence[str]) -> dict[str, Any]:
+    if not isinstance(v, dict):
+        raise ctx.fail(path, f"expected a table, got a {_type_name(v)}", v, "a TOML table")
+    return v
+
+
+def _keys(
+    ctx: _Ctx,
+    tbl: Mapping[str, Any],
+    path: Sequence[str],
+    allowed: Sequence[str],
+    required: Sequence[str] = (),
+) -> None:
+    for k in tbl:
+        if k not in allowed:
+            raise ctx.fail(
+                (*path, k),
+                "unknown key",
+                k,
+                ", ".join(allowed) if allowed else "no keys here",
+            )
+    for k in required:
+        if k not in tbl:
+            raise ctx.fail(
+                path, f"missing required key '{k}'", list(tbl), ", ".join(allowed), show_found=False
+            )
+
+
+def _number(ctx: _Ctx, v: Any, path: Sequence[str], what: str = "a number") -> float:
+    if not _is_num(v):
+        raise ctx.fail(path, f"expected {what}, got a {_type_name(v)}", v, what)
+    x = float(v)
+    if not math.isfinite(x):
+        raise ctx.fail(path, "the number must be finite", v, what)
+    return x
+
+
+def _integer(ctx: _Ctx, v: Any, path: Sequence[str], low: int | None = None) -> int:
+    allowed = "an integer" + (f" >= {low}" if low is not None else "")
+    if isinstance(v, bool) or not isinstance(v, int):
+        raise ctx.fail(path, f"expected an integer, got a {_type_name(v)}", v, allowed)
+    if low is not None and v < low:
+        raise ctx.fail(path, f"the integer is below {low}", v, allowed)
+    return int(v)
+
+
+def _boolean(ctx: _Ctx, v: Any, path: Sequence[str]) -> bool:
+    if not isinstance(v, bool):
+        raise ctx.fail(path, f"expected true or false, got a {_type_name(v)}", v, "true, false")
+    return v
+
+
+def _choice(ctx: _Ctx, v: Any, path: Sequence[str], choices: Sequence[Any]) -> Any:
+    allowed = ", ".join(repr(c) if isinstance(c, str) else str(c) for c in choices)
+    ok = any(type(v) is type(c) and v == c for c in choices)
+    if not ok:
+        raise ctx.fail(path, "not an allowed value", v, allowed)
+    return v
+
+
+def _string(ctx: _Ctx, v: Any, path: Sequence[str]) -> str:
+    if not isinstance(v, str):
+        raise ctx.fail(path, f"expected a string, got a {_type_name(v)}", v, "a string")
+    return v
+
+
+def _numbers(
+    ctx: _Ctx, v: Any, path: Sequence[str], n: int | None = None, what: str = "numbers"
+) -> list[float]:
+    allowed = f"an array of {n} {what}" if n is not None else f"an array of {what}"
+    if not isinstance(v, list):
+        raise ctx.fail(path, f"expected an array, got a {_type_name(v)}", v, allowed)
+    out = []
+    for i, e in enumerate(v):
+        if not _is_num(e):
+            raise ctx.fail(path, f"element {i + 1} is a {_type_name(e)}, not a number", e, allowed)
+        if not math.isfinite(float(e)):
+            raise ctx.fail(path, f"element {i + 1} is not finite", e, allowed)
+        out.append(float(e))
+    if n is not None and len(out) != n:
+        raise ctx.fail(path, f"expected {n} values, got {len(out)}", v, allowed)
+    return out
+
+
+def _interval(ctx: _Ctx, v: Any, path: Sequence[str], positive: bool = False) -> list[float]:
+    allowed = "[min, max] numbers with min < max" + (" and min > 0" if positive else "")
+    lo, hi = _numbers(ctx, v, path, 2)
+    if not lo < hi:
+        raise ctx.fail(path, f"min {lo:g} is not below max {hi:g}", v, allowed)
+    if positive and lo <= 0.0:
+        raise ctx.fail(path, f"a length bound must be positive, min is {lo:g}", v, allowed)
+    return [lo, hi]
+
+
+def _first_duplicate(pts: NDArray[np.float64]) -> int | None:
+    """Index k of the first point equal to point k + 1 (relative 1e-12), or None."""
+    if pts.shape[0] < 2:
+        return None
+    size = float(np.ptp(pts[:, 0]) + np.ptp(pts[:, 1]))
+    tol = 1e-12 * size if math.isfinite(size) else 0.0
+    same = np.all(np.abs(np.diff(pts, axis=0)) <= tol, axis=1)
+    return int(np.argmax(same)) if np.any(same) else None
+
+
+def check_points(ctx: _Ctx, pts: NDArray[np.float64], path: Sequence[str], min_points: int) -> None:
+    """Count and consecutive-duplicate checks on inline target points (N, 2)."""
+    n = pts.shape[0]
+    if n < min_points:
+        raise ctx.fail(
+            path,
+            f"too few target points: the problem needs at least {min_points}",
+            n,
+            f">= {min_points} points",
+        )
+    k = _first_duplicate(pts)
+    if k is not None:
+        raise ctx.fail(
+            path,
+            f"points {k + 1} and {k + 2} coincide (consecutive duplicates)",
+            pts[k].tolist(),
+            "distinct consecutive points",
+        )
+
+
+# ================================================================= CSV
+_UNIT_RX = re.compile(
+    r"^\s*(?P<name>[A-Za-z]+)\s*(?:[_ ]\s*(?P<u1>mm|m)|\[\s*(?P<u2>mm|m)\s*\]|"
+    r"\(\s*(?P<u3>mm|m)\s*\))?\s*$",
+    re.IGNORECASE,
+)
+
+
+def _header_col(cell: str) -> tuple[str, str | None] | None:
+    m = _UNIT_RX.match(cell)
+    if not m:
+        return None
+    unit = m.group("u1") or m.group("u2") or m.group("u3")
+    return m.group("name").lower(), unit.lower() if unit else None
+
+
+def _parse_float(cell: str) -> float | None:
+    s = cell.strip()
+    if not s:
+        return None
+    try:
+        return float(s)
+    except ValueError:
+        return None
+
+
+def parse_targets_csv(
+    text: str, *, unit: str = "m", source: str = "<csv>", min_points: int = 1
+) -> NDArray[np.float64]:
+    """Parse CSV text of target points into an array ``(N, 2)`` in ``unit``.
+
+    Raises
+    ------
+    UserError
+        On a bad header, a missing, non-numeric, NaN or infinite value, too few
+        points or consecutive duplicates (the message gives the CSV line).
+    """
+    if unit not in LENGTH_UNITS:
+        raise UserError(f"{source}: unknown length unit {unit!r}; allowed: mm, m")
+
+    def fail(line: int, what: str, found: Any, allowed: str) -> UserError:
+        return UserError(f"{source} line {line}: {what}; found {_show(found)}; allowed: {allowed}")
+
+    text = text.removeprefix("\ufeff")
+    if "\x00" in text:
+        raise UserError(f"{source}: contains NUL bytes; allowed: CSV text of x, y numbers")
+    lines = [(i + 1, ln) for i, ln in enumerate(text.splitlines())]
+    body = [(i, ln) for i, ln in lines if ln.strip() and not ln.lstrip().startswith("#")]
+    if not body:
+        raise UserError(f"{source}: no data rows; allowed: rows of x, y numbers")
+    first_no, first = body[0]
+    delim = ","
+    for d in (",", ";", "\t"):
+        if d in first:
+            delim = d
+            break
+    else:
+        if len(first.split()) >= 2:
+            delim = " "
+
+    def cells(line: str) -> list[str]:
+        if delim == " ":
+            return line.split()
+        try:
+            return next(csv.reader(io.StringIO(line), delimiter=delim))
+        except (csv.Error, StopIteration):
+            return [line]
+
+    head = cells(first)
+    numeric = [_parse_float(c) for c in head]
+    src_unit: str | None = None
+    ix, iy = 0, 1
+    rows = body
+    has_header = not all(v is not None for v in numeric)
+    if not has_header:
+        if len(head) != 2:
+            raise fail(
+                first_no,
+                f"expected 2 columns (x, y) without a header, got {len(head)}",
+                first,
+                "x,y rows, or a header naming x and y",
+            )
+    else:
+        cols = [_header_col(c) for c in head]
+        names = [c[0] if c else None for c in cols]
+        if names.count("x") != 1 or names.count("y") != 1:
+            raise fail(
+                first_no,
+                "the header does not name one x and one y column",
+                first,
+                "a header such as 'x,y', 'x_mm,y_mm', 'x [m],y [m]', or no header",
+            )
+        ix, iy = names.index("x"), names.index("y")
+        ux, uy = cols[ix][1], cols[iy][1]  # type: ignore[index]
+        if ux != uy and ux is not None and uy is not None:
+            raise fail(first_no, "x and y columns have different units", first, "one unit")
+        src_unit = ux or uy
+        rows = body[1:]
+    pts = np.empty((len(rows), 2))
+    line_nos = []
+    for r, (no, ln) in enumerate(rows):
+        c = cells(ln)
+        if (has_header and len(c) != len(head)) or (not has_header and len(c) != 2):
+            raise fail(
+                no,
+                f"expected {len(head) if has_header else 2} columns, got {len(c)}",
+                ln,
+                "one value per column of the header" if has_header else "x, y per row",
+            )
+        for j, col in ((ix, "x"), (iy, "y")):
+            s = c[j].strip()
+            if not s:
+                raise fail(no, f"missing {col} value", ln, "finite numbers")
+            v = _parse_float(s)
+            if v is None:
+                raise fail(no, f"non-numeric {col} value", s, "finite numbers")
+            if not math.isfinite(v):
+                raise fail(no, f"{col} value is not finite", s, "finite numbers")
+            pts[r, 0 if col == "x" else 1] = v
+        line_nos.append(no)
+    if src_unit is not None and src_unit != unit:
+        pts *= LENGTH_UNITS[src_unit] / LENGTH_UNITS[unit]
+    if pts.shape[0] < min_points:
+        raise UserError(
+            f"{source}: too few target points: the problem needs at least {min_points}; "
+            f"found {pts.shape[0]}; allowed: >= {min_points} rows"
+        )
+    k = _first_duplicate(pts)
+    if k is not None:
+        raise fail(
+            line_nos[k + 1],
+            f"the point repeats the one on line {line_nos[k]} (consecutive duplicates)",
+            rows[k + 1][1],
+            "distinct consecutive points",
+        )
+    return pts
+
+
+def read_targets_csv(
+    path: str | Path, unit: str = "m", *, min_points: int = 1
+) -> NDArray[np.float64]:
+    """Read target points ``(N, 2)`` from a CSV file, in ``unit`` (see the module docstring).
+
+    Raises
+    ------
+    UserError
+        If the file cannot be read or its content is invalid.
+    """
+    p = Path(path)
+    text = _read_text(p, "CSV file")
+    return parse_targets_csv(text, unit=unit, source=str(p), min_points=min_points)
+
+
+def _read_text(p: Path, what: str) -> str:
+    try:
+        data = p.read_bytes()
+    except FileNotFoundError:
+        raise UserError(f"{p}: {what} not found") from None
+    except IsADirectoryError:
+        raise UserError(f"{p}: is a folder, not a {what}") from None
+    except OSError as e:
+        raise UserError(f"{p}: cannot read the {what}: {e.strerror or e}") from None
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as e:
+        raise UserError(
+            f"{p}: not UTF-8 text (invalid byte at offset {e.start}); allowed: a UTF-8 {what}"
+        ) from None
+
+
+# ================================================================ timing
+def parse_timing(
+    text: str | None, *, angle_unit: str = "deg", n_rows: int | None = None
+) -> dict[str, Any] | None:
+    """Parse a command-line timing option into the problem's ``timing`` setting.
+
+    Forms (angles in ``angle_unit``; items separated by ``;``):
+
+    * ``free`` (or empty): crank angles are design variables (returns ``None``);
+    * ``angles=A1,A2,...``: absolute crank angles, one per target row;
+    * ``increments=D1,D2,...`` with optional ``start=S`` (``start=free``, the
+      default, makes the start a design variable);
+    * ``step=D`` with optional ``start=S``: equal increments (needs ``n_rows``).
+
+    Raises
+    ------
+    UserError
+        On any other form.
+    """
+    if angle_unit not in ANGLE_UNITS:
+        raise UserError(f"--timing: unknown angle unit {angle_unit!r}; allowed: deg, rad")
+    allowed = "free | angles=A1,A2,... | [start=S;]increments=D1,D2,... | [start=S;]step=D"
+    if text is None or not text.strip() or text.strip().lower() == "free":
+        return None
+    k = ANGLE_UNITS[angle_unit]
+    items: dict[str, str] = {}
+    for part in text.split(";"):
+        if not part.strip():
+            continue
+        key, sep, val = part.partition("=")
+        key = key.strip().lower()
+        if not sep or key not in ("angles", "increments", "start", "step") or key in items:
+            raise UserError(f"--timing: cannot read {part.strip()!r}; allowed: {allowed}")
+        items[key] = val.strip()
+
+    def nums(key: str) -> list[float]:
+        out = []
+        for s in items[key].split(","):
+            v = _parse_float(s)
+            if v is None or not math.isfinite(v):
+                raise UserError(
+                    f"--timing: {key} value {s.strip()!r} is not a finite number; "
+                    f"allowed: {allowed}"
+                )
+            out.append(v * k)
+        return out
+
+    keys = set(items)
+    if keys == {"angles"}:
+        return {"angles": nums("angles")}
+    if keys in ({"increments"}, {"increments", "start"}, {"step"}, {"step", "start"}):
+        start: float | None = None
+        if "start" in items and items["start"].lower() != "free":
+            (start,) = nums("start") if "," not in items["start"] else (None,)
+            if start is None:
+                raise UserError(f"--timing: start takes one value; allowed: {allowed}")
+        if "step" in items:
+            step = nums("step")
+            if len(step) != 1:
+                raise UserError(f"--timing: step takes one value; allowed: {allowed}")
+            if n_rows is None:
+                raise UserError("--timing: step=D needs the number of targets")
+            inc = [step[0]] * (n_rows - 1)
+        else:
+            inc = nums("increments")
+        return {"start": start, "increments": inc}
+    raise UserError(f"--timing: cannot combine {', '.join(sorted(keys))}; allowed: {allowed}")
+
+
+# ============================================================ problem types
+def _problem_class(name: str) -> type[Problem]:
+    from .problems import PROBLEMS  # the package registry wins once it lists the type
+
+    mod, cls = PROBLEMS.get(name, PROBLEM_TYPES[name]).split(":")
+    return getattr(import_module(mod), cls)
+
+
+def _algorithm_names() -> list[str]:
+    from .algorithms import ALGORITHMS
+
+    return sorted(ALGORITHMS)
+
+
+def _signature_params(cls: type) -> tuple[dict[str, inspect.Parameter], bool]:
+    """Keyword parameters of ``cls.__init__`` and whether it takes ``**kwargs``."""
+    sig = inspect.signature(cls.__init__)
+    params = {}
+    var_kw = False
+    for n, p in sig.parameters.items():
+        if n == "self":
+            continue
+        if p.kind is p.VAR_KEYWORD:
+            var_kw = True
+        elif p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY):
+            params[n] = p
+    return params, var_kw
+
+
+def _check_by_default(ctx: _Ctx, v: Any, path: Sequence[str], default: Any) -> Any:
+    """Type check of a passed-through setting from the type of its default value."""
+    if default is inspect.Parameter.empty or default is None:
+        if isinstance(v, dict | list | str | bool | int | float):
+            return v
+        raise ctx.fail(
+            path,
+            f"unsupported value type {_type_name(v)}",
+            v,
+            "numbers, strings, booleans, arrays, tables",
+        )
+    if isinstance(default, bool):
+        return _boolean(ctx, v, path)
+    if isinstance(default, int):
+        if _is_num(v) and isinstance(v, int):
+            return v
+        raise ctx.fail(path, f"expected an integer, got a {_type_name(v)}", v, "an integer")
+    if isinstance(default, float):
+        return _number(ctx, v, path)
+    if isinstance(default, str):
+        return _string(ctx, v, path)
+    if isinstance(default, tuple | list):
+        if not isinstance(v, list):
+            raise ctx.fail(
+                path,
+                f"expected an array, got a {_type_name(v)}",
+                v,
+                f"an array like {list(default)}",
+            )
+        if all(_is_num(d) for d in default):
+            return _numbers(ctx, v, path, len(default) if default else None)
+        return v
+    if isinstance(default, Mapping):
+        return _table(ctx, v, path)
+    return v
+
+
+def _convert_kind(kind: str, x: Any, length: float, angle: float) -> Any:
+    """Scale a number (or list of numbers) of unit ``kind`` by the given factors."""
+    k = length if kind == "length" else angle if kind == "angle" else 1.0
+    if isinstance(x, list):
+        return [_convert_kind(kind, e, length, angle) for e in x]
+    if _is_num(x):
+        return float(x) * k
+    return x
+
+
+_CAUGHT = (ValueError, TypeError, DesignError, KeyError, IndexError, ArithmeticError)
+
+
+# ====================================================== the file parser
+def parse_problem_text(
+    text: str, *, source: str = "<problem file>", base_dir: str | Path | None = None
+) -> ProblemSpec:
+    """Parse and validate problem-file text (relative paths resolved in ``base_dir``).
+
+    Raises
+    ------
+    UserError
+        On the first defect found (see the module docstring).
+    """
+    ctx = _Ctx(source, text)
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        msg = str(e)
+        m = re.search(r"\(at line (\d+), column (\d+)\)", msg)
+        where = f" (line {m.group(1)}, column {m.group(2)})" if m else ""
+        what = re.sub(r"\s*\(at [^)]*\)\s*$", "", msg)
+        if not m and "end of document" in msg:
+            where = f" (at the end, line {max(len(ctx.lines), 1)})"
+        raise UserError(f"{source}{where}: TOML syntax error: {what}; allowed: TOML 1.0") from None
+    except RecursionError:
+        raise UserError(f"{source}: TOML nested too deeply; allowed: TOML 1.0") from None
+    except ValueError as e:  # e.g. a lone surrogate
+        raise UserError(f"{source}: cannot read TOML: {e}") from None
+    base = Path(base_dir) if base_dir is not None else Path.cwd()
+    return _build(ctx, data, base)
+
+
+def load_problem_file(path: str | Path) -> ProblemSpec:
+    """Read, validate and build a problem file (``mechsynth run FILE.toml``).
+
+    Raises
+    ------
+    UserError
+        If the file cannot be read or any part of it is invalid; nothing is written.
+    """
+    p = Path(path)
+    text = _read_text(p, "problem file")
+    spec = parse_problem_text(text, source=str(p), base_dir=p.parent)
+    return replace(spec, source=p)
+
+
+_TOP_KEYS = (
+    "problem",
+    "units",
+    "targets",
+    "timing",
+    "constraints",
+    "bounds",
+    "algorithm",
+    "output",
+)
+
+
+def _build(ctx: _Ctx, data: dict[str, Any], base: Path) -> ProblemSpec:
+    _keys(ctx, data, (), _TOP_KEYS, ("problem", "units"))
+    prob = _table(ctx, data["problem"], ("problem",))
+    if "type" not in prob:
+        raise ctx.fail(
+            ("problem",),
+            "missing required key 'type'",
+            None,
+            ", ".join(map(repr, PROBLEM_TYPES)),
+            show_found=False,
+        )
+    ptype = _choice(ctx, prob["type"], ("problem", "type"), tuple(PROBLEM_TYPES))
+    if "mechanism" in prob:
+        mech = _choice(ctx, prob["mechanism"], ("problem", "mechanism"), tuple(MECHANISMS.values()))
+        if mech != MECHANISMS[ptype]:
+            raise ctx.fail(
+                ("problem", "mechanism"),
+                f"problem type {ptype!r} synthesises a {MECHANISMS[ptype]!r} mechanism",
+                mech,
+                repr(MECHANISMS[ptype]),
+            )
+    title = None
+    if "title" in prob:
+        title = _string(ctx, prob["title"], ("problem", "title"))
+
+    units = _table(ctx, data["units"], ("units",))
+    _keys(ctx, units, ("units",), ("length", "angle"), ("length", "angle"))
+    lunit = _choice(ctx, units["length"], ("units", "length"), tuple(LENGTH_UNITS))
+    aunit = _choice(ctx, units["angle"], ("units", "angle"), tuple(ANGLE_UNITS))
+
+    try:
+        cls = _problem_class(ptype)
+    except ImportError as e:  # pragma: no cover - a broken installation
+        raise UserError(f"{ctx.source}: problem type {ptype!r} is not available: {e}") from None
+
+    if ptype == "path":
+        settings = _path_settings(ctx, data, prob, lunit, aunit, base, cls)
+    else:
+        settings = _generic_settings(ctx, data, prob, ptype, lunit, aunit, base, cls)
+    try:
+        problem = cls(**settings)
+    except _CAUGHT as e:
+        raise UserError(f"{ctx.source}: invalid problem settings for type {ptype!r}: {e}") from None
+
+    alg_name, alg_settings, seed = _algorithm_section(ctx, data.get("algorithm", {}))
+    out_dir = None
+    if "output" in data:
+        out = _table(ctx, data["output"], ("output",))
+        _keys(ctx, out, ("output",), ("dir",))
+        if "dir" in out:
+            d = _string(ctx, out["dir"], ("output", "dir"))
+            if not d.strip() or "\x00" in d:
+                raise ctx.fail(
+                    ("output", "dir"), "empty or invalid folder name", d, "a folder path"
+                )
+            out_dir = (base / d) if not Path(d).is_absolute() else Path(d)
+    return ProblemSpec(
+        problem=problem,
+        algorithm=alg_name,
+        algorithm_settings=alg_settings,
+        seed=seed,
+        out_dir=out_dir,
+        source=None,
+        problem_type=ptype,
+        problem_settings=settings,
+        title=title,
+    )
+
+
+def _targets_section(
+    ctx: _Ctx,
+    data: dict[str, Any],
+    lunit: str,
+    base: Path,
+    min_points: int,
+    extra_keys: Sequence[str] = (),
+) -> tuple[NDArray[np.float64], dict[str, Any]]:
+    tg = _table(ctx, data["targets"], ("targets",))
+    _keys(ctx, tg, ("targets",), ("points", "csv", *extra_keys))
+    if ("points" in tg) == ("csv" in tg):
+        raise ctx.fail(
+            ("targets",),
+            "give exactly one of 'points' and 'csv'",
+            list(tg),
+            'points = [[x, y], ...] or csv = "file.csv"',
+            show_found=False,
+        )
+    if "points" in tg:
+        raw = tg["points"]
+        path = ("targets", "points")
+        allowed = "an array of [x, y] number pairs"
+        if not isinstance(raw, list):
+            raise ctx.fail(path, f"expected an array, got a {_type_name(raw)}", raw, allowed)
+        pts = np.empty((len(raw), 2))
+        for i, row in enumerate(raw):
+            if not isinstance(row, list) or len(row) != 2 or not all(_is_num(v) for v in row):
+                raise ctx.fail(
+                    path, f"point {i + 1} is not an [x, y] pair of numbers", row, allowed
+                )
+            if not all(math.isfinite(float(v)) for v in row):
+                raise ctx.fail(path, f"point {i + 1} is not finite", row, allowed)
+            pts[i] = [float(row[0]), float(row[1])]
+        check_points(ctx, pts, path, min_points)
+    else:
+        name = _string(ctx, tg["csv"], ("targets", "csv"))
+        if not name.strip() or "\x00" in name:
+            raise ctx.fail(("targets", "csv"), "empty or invalid file name", name, "a CSV path")
+        p = Path(name)
+        p = p if p.is_absolute() else base / p
+        pts = read_targets_csv(p, unit=lunit, min_points=min_points)
+    return pts, tg
+
+
+def _path_settings(
+    ctx: _Ctx,
+    data: dict[str, Any],
+    prob: dict[str, Any],
+    lunit: str,
+    aunit: str,
+    base: Path,
+    cls: type,
+) -> dict[str, Any]:
+    _keys(ctx, prob, ("problem",), ("type", "mechanism", "title", "curve_samples"))
+    ak = ANGLE_UNITS[aunit]
+    settings: dict[str, Any] = {"length_unit": lunit}
+    if "curve_samples" in prob:
+        settings["curve_samples"] = _integer(
+            ctx, prob["curve_samples"], ("problem", "curve_samples"), 8
+        )
+    if "targets" not in data:
+        raise ctx.fail(
+            (),
+            "missing required table [targets]",
+            None,
+            '[targets] with points = [[x, y], ...] or csv = "file.csv"',
+            show_found=False,
+        )
+    min_pts = int(getattr(cls, "min_targets", 3))
+    pts, tg = _targets_section(ctx, data, lunit, base, min_pts, ("closed",))
+    settings["targets"] = pts
+    n_rows = pts.shape[0]
+    if "closed" in tg:
+        c = _choice(ctx, tg["closed"], ("targets", "closed"), ("auto", True, False))
+        settings["closed"] = None if c == "auto" else c
+
+    # ------------------------------------------------------------- timing
+    if "timing" in data:
+        tm = _table(ctx, data["timing"], ("timing",))
+        mode = _choice(
+            ctx, tm.get("mode", "free"), ("timing", "mode"), ("free", "absolute", "increments")
+        )
+        if mode == "free":
+            _keys(ctx, tm, ("timing",), ("mode", "variables"))
+            if "variables" in tm:
+                settings["crank_variables"] = _choice(
+                    ctx, tm["variables"], ("timing", "variables"), ("increments", "angles")
+                )
+        elif mode == "absolute":
+            _keys(ctx, tm, ("timing",), ("mode", "angles"), ("angles",))
+            ang = _numbers(ctx, tm["angles"], ("timing", "angles"), what="angles")
+            if len(ang) != n_rows:
+                raise ctx.fail(
+                    ("timing", "angles"),
+                    f"{len(ang)} crank angles for {n_rows} target points",
+                    tm["angles"],
+                    f"exactly {n_rows} angles, one per target",
+                )
+            settings["timing"] = {"angles": [a * ak for a in ang]}
+        else:
+            _keys(ctx, tm, ("timing",), ("mode", "start", "increments", "step"))
+            if ("increments" in tm) == ("step" in tm):
+                raise ctx.fail(
+                    ("timing",),
+                    "give exactly one of 'increments' and 'step'",
+                    list(tm),
+                    "increments = [...] or step = D",
+                    show_found=False,
+                )
+            if "step" in tm:
+                st = _number(ctx, tm["step"], ("timing", "step"), "a number (angle)")
+                if st == 0.0:
+                    raise ctx.fail(
+                        ("timing", "step"), "the step must not be zero", st, "a non-zero angle"
+                    )
+                inc = [st] * (n_rows - 1)
+            else:
+                inc = _numbers(ctx, tm["increments"], ("timing", "increments"), what="angles")
+                if len(inc) != n_rows - 1:
+                    raise ctx.fail(
+                        ("timing", "increments"),
+                        f"{len(inc)} increments for {n_rows} target points",
+                        tm["increments"],
+                        f"exactly {n_rows - 1}, one per consecutive pair of targets",
+                    )
+            start: float | None = None
+            s = tm.get("start", "free")
+            if isinstance(s, str):
+                _choice(ctx, s, ("timing", "start"), ("free",))
+            else:
+                start = _number(ctx, s, ("timing", "start"), 'a number (angle) or "free"') * ak
+            settings["timing"] = {"start": start, "increments": [d * ak for d in inc]}
+
+    # -------------------------------------------------------- constraints
+    circuit: Any = "free"
+    if "constraints" in data:
+        cs = _table(ctx, data["constraints"], ("constraints",))
+        _keys(
+            ctx,
+            cs,
+            ("constraints",),
+            (*_PATH_SWITCHES, "transmission_range", "circuit", "direction"),
+        )
+        sw = {k: _boolean(ctx, cs[k], ("constraints", k)) for k in _PATH_SWITCHES if k in cs}
+        if sw:
+            settings["constraints"] = sw
+        if "transmission_range" in cs:
+            lo, hi = _interval(ctx, cs["transmission_range"], ("constraints", "transmission_range"))
+            top = math.pi / ak
+            if lo < 0.0 or hi > top * (1 + 1e-12):
+                raise ctx.fail(
+                    ("constraints", "transmission_range"),
+                    "the range must lie within [0, 180°]",
+                    cs["transmission_range"],
+                    f"0 <= min < max <= {top:g} {aunit}",
+                )
+            settings["transmission"] = (lo * ak, min(hi * ak, math.pi))
+        if "circuit" in cs:
+            circuit = _choice(ctx, cs["circuit"], ("constraints", "circuit"), (1, -1, "free"))
+            settings["circuit"] = circuit
+        if "direction" in cs:
+            settings["direction"] = _choice(
+                ctx, cs["direction"], ("constraints", "direction"), ("either", "ccw", "cw")
+            )
+
+    # ------------------------------------------------------------- bounds
+    if "bounds" in data:
+        bd = _table(ctx, data["bounds"], ("bounds",))
+        try:
+            probe = cls(**settings)  # to learn the variables these settings define
+        except _CAUGHT as e:
+            raise UserError(
+                f"{ctx.source}: invalid problem settings for type 'path': {e}"
+            ) from None
+        allowed = list(probe.bound_keys())
+        out: dict[str, list[float]] = {}
+        for k, v in bd.items():
+            if k not in allowed:
+                raise ctx.fail(("bounds", k), "unknown bounds key", k, ", ".join(allowed))
+            is_inc = k.startswith("dtheta2")
+            iv = _interval(ctx, v, ("bounds", k), positive=k in _LENGTH_BOUNDS)
+            if is_inc and iv[0] < 0.0:
+                raise ctx.fail(
+                    ("bounds", k),
+                    "crank increment bounds need min >= 0",
+                    v,
+                    "[min, max] with 0 <= min < max (the direction is set apart)",
+                )
+            if re.match(r"d?theta", k):
+                iv = [iv[0] * ak, iv[1] * ak]
+            out[k] = iv
+        if out:
+            settings["bounds"] = out
+    return settings
+
+
+def _generic_settings(
+    ctx: _Ctx,
+    data: dict[str, Any],
+    prob: dict[str, Any],
+    ptype: str,
+    lunit: str,
+    aunit: str,
+    base: Path,
+    cls: type,
+) -> dict[str, Any]:
+    params, _ = _signature_params(cls)
+    reserved = ("type", "mechanism", "title")
+    passthrough = [k for k in params if k not in ("targets", "length_unit")]
+    _keys(ctx, prob, ("problem",), (*reserved, *passthrough))
+    for tbl in ("timing", "constraints", "bounds"):
+        if tbl in data:
+            raise ctx.fail(
+                (tbl,),
+                f"table [{tbl}] applies to problem type 'path' only",
+                f"[{tbl}]",
+                f"the settings of {ptype!r} in [problem]",
+                show_found=False,
+            )
+    unit_kinds = dict(getattr(cls, "setting_units", None) or SETTING_UNITS.get(ptype, {}))
+    to_unit = getattr(cls, "length_unit", "m")
+    lk = LENGTH_UNITS[lunit] / LENGTH_UNITS.get(to_unit, 1.0)
+    ak = ANGLE_UNITS[aunit]
+    settings: dict[str, Any] = {}
+    for k, v in prob.items():
+        if k in reserved:
+            continue
+        val = _check_by_default(ctx, v, ("problem", k), params[k].default)
+        kind = unit_kinds.get(k)
+        if kind is not None:
+            val = _convert_kind(kind, val, lk, ak)
+        settings[k] = val
+    if "length_unit" in params and "length_unit" not in settings:
+        settings["length_unit"] = lunit
+        lk = 1.0
+    if "targets" in data:
+        if "targets" not in params:
+            raise ctx.fail(
+                ("targets",),
+                f"problem type {ptype!r} takes no [targets]",
+                "[targets]",
+                f"the settings of {ptype!r} in [problem]",
+                show_found=False,
+            )
+        pts, _ = _targets_section(ctx, data, lunit, base, int(getattr(cls, "min_targets", 1)))
+        settings["targets"] = (pts * lk).tolist()
+    return settings
+
+
+def _algorithm_section(ctx: _Ctx, alg: Any) -> tuple[str, dict[str, Any], int | None]:
+    alg = _table(ctx, alg, ("algorithm",))
+    _keys(ctx, alg, ("algorithm",), ("name", "seed", "settings"))
+    names = _algorithm_names()
+    name = DEFAULT_ALGORITHM
+    if "name" in alg:
+        name = _choice(ctx, alg["name"], ("algorithm", "name"), tuple(names))
+    seed = None
+    if "seed" in alg:
+        seed = _integer(ctx, alg["seed"], ("algorithm", "seed"), 0)
+    settings: dict[str, Any] = {}
+    if "settings" in alg:
+        settings = dict(_table(ctx, alg["settings"], ("algorithm", "settings")))
+    from .algorithms import algorithm_class
+
+    acls = algorithm_class(name)
+    params, var_kw = _signature_params(acls)
+    if not var_kw:
+        _keys(ctx, settings, ("algorithm", "settings"), tuple(params))
+    for k, v in settings.items():
+        if k in params:
+            settings[k] = _check_by_default(ctx, v, ("algorithm", "settings", k), params[k].default)
+    try:
+        acls(**settings)
+    except _CAUGHT as e:
+        line = ctx.line_of(("algorithm", "settings"))
+        at = f" (line {line})" if line is not None else ""
+        raise UserError(
+            f"{ctx.source}: [algorithm.settings]{at}: invalid for {name!r}: {e}"
+        ) from None
+    return name, settings, seed
+
+
+# ================================================== CLI helpers, examples
+def path_problem(
+    targets: str | Path | Sequence[Sequence[float]] | NDArray[np.float64],
+    *,
+    unit: str = "m",
+    angle_unit: str = "deg",
+    timing: str | Mapping[str, Any] | None = None,
+    **settings: Any,
+) -> Problem:
+    """A :class:`~mechsynth.problems.path.FourBarPathProblem` for the command line.
+
+    ``mechsynth run path --targets points.csv [--timing ...]``.
+
+    Parameters
+    ----------
+    targets : path or (N, 2) array
+        A CSV file (see :func:`read_targets_csv`) or the points, in ``unit``.
+    unit : {"m", "mm"}
+        Length unit of the targets (and of the results).
+    angle_unit : {"deg", "rad"}
+        Unit of the angles in a ``timing`` string.
+    timing : str or mapping, optional
+        A :func:`parse_timing` string, or the problem's ``timing`` mapping (rad).
+    **settings
+        Further :class:`~mechsynth.problems.path.FourBarPathProblem` settings.
+
+    Raises
+    ------
+    UserError
+        On a bad CSV, timing string or setting.
+    """
+    from .problems.path import FourBarPathProblem
+
+    if unit not in LENGTH_UNITS:
+        raise UserError(f"unknown length unit {unit!r}; allowed: mm, m")
+    if isinstance(targets, str | Path):
+        pts = read_targets_csv(targets, unit=unit, min_points=FourBarPathProblem.min_targets)
+        where = str(targets)
+    else:
+        pts = np.asarray(targets, dtype=float)
+        where = "targets"
+    if isinstance(timing, str) or timing is None:
+        tim = parse_timing(timing, angle_unit=angle_unit, n_rows=len(pts))
+    else:
+        tim = dict(timing)
+    try:
+        return FourBarPathProblem(pts, timing=tim, length_unit=unit, **settings)
+    except _CAUGHT as e:
+        raise UserError(f"{where}: {e}") from None
+
+
+def example_names() -> tuple[str, ...]:
+    """Names accepted by :func:`example_text`."""
+    return EXAMPLES
+
+
+def example_text(name: str) -> str:
+    """The text of a shipped example problem file (``mechsynth example NAME``).
+
+    Raises
+    ------
+    UserError
+        For an unknown name.
+    """
+    if name not in EXAMPLES:
+        raise UserError(f"unknown example {name!r}; allowed: {', '.join(EXAMPLES)}")
+    return resources.files("mechsynth.examples").joinpath(f"{name}.toml").read_text("utf-8")
