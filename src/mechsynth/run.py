@@ -59,6 +59,9 @@ def write_json(path: str | os.PathLike[str], data: Any) -> None:
         with os.fdopen(fd, "w") as fh:
             json.dump(jsonable(data), fh, indent=2, allow_nan=False)
             fh.write("\n")
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp creates 0600; give the usual mode
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
