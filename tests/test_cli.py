@@ -1,0 +1,131 @@
+"""The command line: runs, evaluations, verification, and one-line errors for bad input."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from mechsynth.cli import main
+
+
+def run_cli(capsys, *args: str) -> tuple[int, str, str]:
+    rc = main(list(args))
+    out, err = capsys.readouterr()
+    return rc, out, err
+
+
+def test_run_knee_writes_result_and_picture(tmp_path, capsys):
+    out = tmp_path / "k"
+    rc, stdout, _ = run_cli(capsys, "run", "knee", "--max-evals", "3000", "--seed", "3",
+                            "--out", str(out))
+    assert rc == 0
+    data = json.loads((out / "result.json").read_text())
+    assert (out / "result.png").stat().st_size > 10_000
+    assert data["problem"] == "knee" and data["algorithm"] == "lshade" and data["seed"] == 3
+    assert data["version"] and data["algorithm_settings"]["max_evaluations"] == 3000
+    assert set(data["design"]) >= {"r1", "r10", "x0", "y0", "theta1", "theta2_6"}
+    assert data["evaluations"] <= 3000 and data["length_unit"] == "mm"
+    assert {"rms", "mean_distance", "max_distance", "seed_error"} <= set(data["metrics"])
+    assert len(data["report"]["points"]["targets"]) == 6
+    assert "Constraints" in stdout and "Precision points" in stdout
+
+
+def test_same_seed_same_result_json(tmp_path, capsys):
+    a, b = tmp_path / "a", tmp_path / "b"
+    for d in (a, b):
+        assert run_cli(capsys, "run", "biped", "-a", "de", "--generations", "20", "--seed", "5",
+                       "--out", str(d), "--no-plot", "-q")[0] == 0
+    ra = json.loads((a / "result.json").read_text())
+    rb = json.loads((b / "result.json").read_text())
+    for k in ("design", "objective", "history", "constraints", "algorithm_extra"):
+        assert ra[k] == rb[k]
+
+
+def test_evaluate_accepts_result_json_and_plain_design(tmp_path, capsys):
+    out = tmp_path / "r"
+    assert run_cli(capsys, "run", "biped", "-a", "de", "--generations", "5", "--out", str(out),
+                   "-q", "--no-plot")[0] == 0
+    res = json.loads((out / "result.json").read_text())
+    rc, stdout, _ = run_cli(capsys, "evaluate", "biped", "--design", str(out / "result.json"),
+                            "--json")
+    assert rc == 0
+    ev = json.loads(stdout)
+    assert ev["objective"] == pytest.approx(res["objective"], rel=1e-12)
+    plain = tmp_path / "d.json"
+    plain.write_text(json.dumps(res["design"]))
+    rc, stdout, _ = run_cli(capsys, "evaluate", "biped", "--design", str(plain))
+    assert rc == 0 and "Constraints" in stdout
+
+
+def test_verify_json_outputs(capsys):
+    rc, stdout, _ = run_cli(capsys, "verify", "knee", "--json")
+    knee = json.loads(stdout)
+    assert rc == 0 and knee["rms_best_circuit_mm"] == pytest.approx(146.26, abs=0.05)
+    rc, stdout, _ = run_cli(capsys, "verify", "biped", "--json")
+    biped = json.loads(stdout)
+    assert rc == 0 and biped["summary"]["all_expected_reproduced"]
+
+
+@pytest.mark.parametrize(
+    ("args", "needle"),
+    [
+        (["run", "nope"], "unknown problem 'nope'"),
+        (["run", "knee", "--algorithm", "xx"], "unknown algorithm 'xx'"),
+        (["run", "knee", "--cr", "0.5"], "--cr applies to --algorithm de"),
+        (["run", "biped", "--pivot-box", "3"], "--pivot-box does not apply"),
+        (["run", "knee", "--length-max", "-5"], "length_max"),
+        (["run", "path"], "needs --targets"),
+        (["evaluate", "knee", "--design", "/nonexistent/x.json"], "cannot read design file"),
+        (["example", "nope"], "unknown example"),
+    ],
+)
+def test_bad_input_is_one_error_line(capsys, args, needle):
+    rc, _, err = run_cli(capsys, *args)
+    assert rc == 2
+    lines = [ln for ln in err.strip().splitlines() if ln]
+    assert len(lines) == 1 and lines[0].startswith("error: ") and needle in lines[0]
+    assert "Traceback" not in err
+
+
+@pytest.mark.parametrize(
+    ("content", "needle"),
+    [
+        ("{not json", "not valid JSON"),
+        ('{"r1": 1}', "missing variable"),
+        ('{"r1": "a"}', "unknown variable"),
+        ("[1, 2]", "expected an object"),
+    ],
+)
+def test_malformed_design_json(tmp_path, capsys, content, needle):
+    f = tmp_path / "bad.json"
+    f.write_text(content)
+    if needle == "unknown variable":
+        f.write_text(json.dumps({"bogus": 1.0}))
+    rc, _, err = run_cli(capsys, "evaluate", "knee", "--design", str(f))
+    assert rc == 2 and needle in err and "Traceback" not in err
+
+
+def test_non_numeric_design_value(tmp_path, capsys):
+    from mechsynth.problems import get_problem
+
+    names = get_problem("knee").variables
+    d = {k: 1.0 for k in names}
+    d["r3"] = "long"
+    f = tmp_path / "d.json"
+    f.write_text(json.dumps(d))
+    rc, _, err = run_cli(capsys, "evaluate", "knee", "--design", str(f))
+    assert rc == 2 and "'r3' must be a number" in err
+
+
+def test_usage_errors_exit_2_without_traceback():
+    p = subprocess.run([sys.executable, "-m", "mechsynth.cli", "run", "knee", "--population",
+                        "0"], capture_output=True, text=True)
+    assert p.returncode == 2 and "Traceback" not in p.stderr and "--population" in p.stderr
+
+
+def test_example_prints_a_problem_file(capsys):
+    rc, stdout, _ = run_cli(capsys, "example", "biped")
+    assert rc == 0 and "[problem]" in stdout
