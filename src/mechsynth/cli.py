@@ -30,7 +30,9 @@ DEFAULT_ALGORITHM = {"knee": "lshade", "biped": "lshade", "path": "lshade"}
 
 
 def _console(quiet: bool = False, stderr: bool = False) -> Console:
-    return Console(stderr=stderr, quiet=quiet, highlight=False, soft_wrap=False, width=150)
+    from .report.tables import make_console
+
+    return make_console(quiet, stderr)
 
 
 # ----------------------------------------------------------------- building

@@ -963,11 +963,9 @@ def front_command(problem_name: str, minimum: float | None, maximum: float | Non
         display.close()
     if quiet:
         return
-    from rich.console import Console
+    from .report.tables import make_console
 
-    console = Console(highlight=False, soft_wrap=False)
-    if not console.is_terminal:
-        console.width = 140  # files and pipes: room for the whole table
+    console = make_console()
     console.print(front_table(result))
     if not result.monotone():
         console.print("[yellow]note: a larger L reports a worse design than a smaller one "

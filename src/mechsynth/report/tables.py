@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import shutil
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -10,7 +11,23 @@ from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
-__all__ = ["fmt", "print_constraints", "print_points", "print_result", "table_from_rows"]
+__all__ = [
+    "fmt",
+    "make_console",
+    "print_constraints",
+    "print_points",
+    "print_result",
+    "table_from_rows",
+]
+
+#: tables are wide; narrower terminals get them wrapped rather than truncated.
+MIN_WIDTH = 150
+
+
+def make_console(quiet: bool = False, stderr: bool = False) -> Console:
+    """The console every command prints through (no markup guessing, wide tables)."""
+    width = max(shutil.get_terminal_size((MIN_WIDTH, 24)).columns, MIN_WIDTH)
+    return Console(stderr=stderr, quiet=quiet, highlight=False, soft_wrap=False, width=width)
 
 
 def fmt(v: Any, digits: int = 6) -> str:

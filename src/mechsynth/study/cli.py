@@ -19,6 +19,7 @@ import click
 from rich.console import Console
 
 from ..errors import UserError
+from ..report.tables import make_console
 from .spec import PRESETS, StudySpec, apply_overrides, load_study, preset
 
 __all__ = ["runs_group", "study_command"]
@@ -31,7 +32,7 @@ _OPTION_NAMES = {
 
 
 def _console(stderr: bool = False, quiet: bool = False) -> Console:
-    return Console(stderr=stderr, quiet=quiet, highlight=False, soft_wrap=False, width=120)
+    return make_console(quiet, stderr)
 
 
 def load_source(source: str) -> StudySpec:
