@@ -31,7 +31,7 @@ from enum import IntEnum
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .loops import ComplexArray, FloatArray
+from .loops import ComplexArray, FloatArray, cos_sin
 
 __all__ = [
     "FourBarPose",
@@ -54,9 +54,9 @@ class FourBarPose:
     Attributes
     ----------
     theta2, theta3, theta4 : ndarray
-        Crank, coupler and rocker angles.  θ3 and θ4 are the raw values
-        ``2·atan2(·, ·)`` of the Freudenstein solves, in (-2π, 2π]; NaN where
-        not assembled.
+        Crank, coupler and rocker angles; θ3 and θ4 in (−π, π] (equal modulo
+        2π to the raw ``2·atan2(·, ·)`` values of the Freudenstein solves), NaN
+        where not assembled.
     x0, y0 : ndarray
         Crank pivot A.
     bx, by, cx, cy, dx, dy : ndarray
@@ -144,10 +144,13 @@ def fourbar_pose(
     With ``d = D − B = r1·e^{jθ1} − r2·e^{jθ2}`` the loop closure gives eq. (8),
     ``a4·cos θ4 + b4·sin θ4 + c4 = 0`` with ``a4 = 2·r4·d_x``, ``b4 = 2·r4·d_y``,
     ``c4 = |d|² + r4² − r3²``, and eq. (15), ``a3 = −2·r3·d_x``, ``b3 = −2·r3·d_y``,
-    ``c3 = |d|² + r3² − r4²``; each is solved as in
-    :func:`~mechsynth.kinematics.loops.solve_trig` with root signs ``−sigma``
-    (θ4) and ``+sigma`` (θ3).  The joint C is formed from the θ4 half-angle
-    without trigonometric calls (only θ2 needs a cos/sin).
+    ``c3 = |d|² + r3² − r4²``; their roots with signs ``−sigma`` (θ4) and
+    ``+sigma`` (θ3) in :func:`~mechsynth.kinematics.loops.solve_trig` are the
+    intersection of the circles (B, r3) and (D, r4) on side sigma.  That is how
+    C is computed here — ``C − D = −d·(c4 − jσ√rad)/(2|d|²)`` — in real
+    arithmetic, then ``θ4 = angle(C − D)``, ``θ3 = angle(C − B)``.  Unlike the
+    half-angle form it has no 0/0 where the other root is t = π, and it needs
+    only one ``tan`` per crank angle (see :func:`~mechsynth.kinematics.loops.cos_sin`).
 
     Parameters
     ----------
@@ -173,50 +176,33 @@ def fourbar_pose(
     r2 = np.asarray(r2, dtype=f)
     r3 = np.asarray(r3, dtype=f)
     r4 = np.asarray(r4, dtype=f)
-    theta1 = np.asarray(theta1, dtype=f)
     theta2 = np.asarray(theta2, dtype=f)
     sigma = np.asarray(sigma, dtype=f)
-    gx = r1 * np.cos(theta1)
-    gy = r1 * np.sin(theta1)
-    bx = r2 * np.cos(theta2)
-    by = r2 * np.sin(theta2)
-    dx = gx - bx
+    c1, s1 = cos_sin(theta1)
+    c2, s2 = cos_sin(theta2)
+    gx = r1 * c1
+    gy = r1 * s1
+    bx = r2 * c2
+    by = r2 * s2
+    dx = gx - bx  # d = D − B
     dy = gy - by
     dd = dx * dx + dy * dy
-    q = r4 * r4 - r3 * r3
-    k = dd + q  # c4
-    tr4 = 2.0 * r4
-    rad = tr4 * tr4 * dd - k * k
+    k = dd + (r4 * r4 - r3 * r3)  # c4 of eq. (8)
+    rad = (4.0 * r4 * r4) * dd - k * k  # a4² + b4² − c4²
     bad = rad < 0.0
     with np.errstate(invalid="ignore", divide="ignore"):
         # sqrt of the clipped radicand keeps NaN out of arctan2 (whose NaN path is
         # ~4x slower); non-assembled entries are set to NaN once at the end.
         sh = sigma * np.sqrt(np.maximum(rad, 0.0))
-        # θ4 = 2·atan2(−b4 − σ·√rad, c4 − a4)
-        y4 = -(tr4 * dy) - sh
-        x4 = k - tr4 * dx
-        # θ3 = 2·atan2(−b3 + σ·√rad, c3 − a3)
-        tr3 = 2.0 * r3
-        y3 = tr3 * dy + sh
-        x3 = (dd - q) + tr3 * dx
-        # The half-angle pair (y, x) = (−b + s·√rad, c − a) degenerates to (0, 0)
-        # when the other root is t = π (c = a) and cancels near it; the same
-        # root is (a + c, −b − s·√rad) (product of the roots): use the larger pair.
-        y4b = k + tr4 * dx  # a4 + c4
-        x4b = sh - tr4 * dy  # −b4 + σ·√rad (the θ4 root sign is −σ)
-        swap4 = x4b * x4b + y4b * y4b > x4 * x4 + y4 * y4
-        x4, y4 = np.where(swap4, x4b, x4), np.where(swap4, y4b, y4)
-        y3b = (dd - q) - tr3 * dx  # a3 + c3
-        x3b = tr3 * dy - sh  # −b3 − σ·√rad
-        swap3 = x3b * x3b + y3b * y3b > x3 * x3 + y3 * y3
-        x3, y3 = np.where(swap3, x3b, x3), np.where(swap3, y3b, y3)
-        t4 = 2.0 * np.arctan2(y4, x4)
-        t3 = 2.0 * np.arctan2(y3, x3)
-        x4s = x4 * x4
-        y4s = y4 * y4
-        scale = r4 / (x4s + y4s)
-        cx = gx + (x4s - y4s) * scale
-        cy = gy + 2.0 * x4 * y4 * scale
+        # C − D = −d·(k − jσ√rad)/(2|d|²): the root of eq. (8) with sign −σ, written
+        # as the dyad (circle) solution, which has no half-angle 0/0 degeneracy.
+        inv = -0.5 / dd
+        ex = (dx * k + dy * sh) * inv
+        ey = (dy * k - dx * sh) * inv
+    cx = gx + ex
+    cy = gy + ey
+    t4 = np.arctan2(ey, ex)
+    t3 = np.arctan2(cy - by, cx - bx)
     nan = np.nan
     t4 = np.where(bad, nan, t4)
     t3 = np.where(bad, nan, t3)

@@ -18,6 +18,7 @@ ComplexArray = NDArray[np.complex128]
 
 __all__ = [
     "circle_intersection",
+    "cos_sin",
     "half_angle_cos_sin",
     "line_intersection",
     "solve_trig",
@@ -69,6 +70,20 @@ def solve_trig(
         root = np.sqrt(rad)
     t = 2.0 * np.arctan2(-b + np.asarray(sign) * root, c - a)
     return t, rad
+
+
+def cos_sin(theta: ArrayLike) -> tuple[FloatArray, FloatArray]:
+    """``(cos θ, sin θ)`` from one tangent of the half angle.
+
+    numpy's ``tan`` is SIMD-vectorised while ``cos``/``sin`` are scalar (about 8x
+    slower each, ../shared/performance.md), so with ``t = tan(θ/2)``:
+    ``cos θ = (1 − t²)/(1 + t²)``, ``sin θ = 2t/(1 + t²)``.  Absolute errors stay
+    at the 1e-16 level, also near θ = π where ``t`` is huge.
+    """
+    t = np.tan(0.5 * np.asarray(theta, dtype=float))
+    t2 = t * t
+    inv = 1.0 / (1.0 + t2)
+    return (1.0 - t2) * inv, 2.0 * t * inv
 
 
 def half_angle_cos_sin(y: ArrayLike, x: ArrayLike) -> tuple[FloatArray, FloatArray]:
