@@ -129,3 +129,25 @@ def test_usage_errors_exit_2_without_traceback():
 def test_example_prints_a_problem_file(capsys):
     rc, stdout, _ = run_cli(capsys, "example", "biped")
     assert rc == 0 and "[problem]" in stdout
+
+
+def test_run_path_from_csv(tmp_path, capsys):
+    import numpy as np
+
+    t = np.linspace(0, 2 * np.pi, 9)
+    csv = tmp_path / "oval.csv"
+    csv.write_text("x,y\n" + "".join(f"{3 * np.cos(a):.6f},{1.5 * np.sin(a):.6f}\n" for a in t))
+    out = tmp_path / "p"
+    rc, _, _ = run_cli(capsys, "run", "path", "--targets", str(csv), "--unit", "mm",
+                       "--max-evals", "4000", "--out", str(out), "--no-plot")
+    assert rc == 0
+    data = json.loads((out / "result.json").read_text())
+    assert data["problem"] == "path" and data["length_unit"] == "mm"
+    assert len(data["report"]["points"]["targets"]) == 8  # closed: the repeated row dropped
+
+
+def test_run_path_bad_csv_is_one_error(tmp_path, capsys):
+    csv = tmp_path / "bad.csv"
+    csv.write_text("x,y\n0,0\n1,nan\n2,1\n")
+    rc, _, err = run_cli(capsys, "run", "path", "--targets", str(csv))
+    assert rc == 2 and err.startswith("error: ") and "Traceback" not in err
