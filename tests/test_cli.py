@@ -151,3 +151,26 @@ def test_run_path_bad_csv_is_one_error(tmp_path, capsys):
     csv.write_text("x,y\n0,0\n1,nan\n2,1\n")
     rc, _, err = run_cli(capsys, "run", "path", "--targets", str(csv))
     assert rc == 2 and err.startswith("error: ") and "Traceback" not in err
+
+
+def test_export_dxf_round_trip(tmp_path, capsys):
+    import ezdxf
+
+    out = tmp_path / "r"
+    assert run_cli(capsys, "run", "biped", "-a", "de", "--generations", "3", "--out", str(out),
+                   "-q", "--no-plot")[0] == 0
+    dxf = tmp_path / "leg.dxf"
+    rc, stdout, _ = run_cli(capsys, "export", str(out / "result.json"), "--dxf", str(dxf))
+    assert rc == 0 and "POSE_STANCE" in stdout
+    doc = ezdxf.readfile(dxf)
+    lines = doc.modelspace().query("LINE")
+    assert len(lines) > 5 and {e.dxf.layer for e in lines} >= {"POSE_STANCE", "POSE_SWING"}
+    res = json.loads((out / "result.json").read_text())
+    joints = res["report"]["poses"]["stance"]["joints"]
+    ends = {tuple(round(c, 9) for c in e.dxf.start)[:2] for e in lines}
+    assert any(abs(j[0] - x) < 1e-9 and abs(j[1] - y) < 1e-9 for j in joints.values()
+               for x, y in ends)
+    bad = tmp_path / "bad.json"
+    bad.write_text("{}")
+    rc, _, err = run_cli(capsys, "export", str(bad), "--dxf", str(dxf))
+    assert rc == 2 and "not a mechsynth result" in err

@@ -383,6 +383,26 @@ def example_cmd(name: str) -> None:
     click.echo(example_text(name), nl=False)
 
 
+@cli.command("export")
+@click.argument("result_file", metavar="RESULT.json")
+@click.option("--dxf", "dxf_path", type=click.Path(dir_okay=False), required=True,
+              help="Write the mechanism's poses and points as a DXF drawing.")
+def export_cmd(result_file: str, dxf_path: str) -> None:
+    """Export a result (result.json, or an `evaluate --json` output) to CAD."""
+    from .report.cad import write_dxf
+
+    try:
+        data = json.loads(Path(result_file).read_text())
+    except OSError as e:
+        raise UserError(f"{result_file}: cannot read ({e.strerror})") from None
+    except json.JSONDecodeError as e:
+        raise UserError(f"{result_file}: not valid JSON (line {e.lineno}: {e.msg})") from None
+    if not isinstance(data, dict) or not isinstance(data.get("report"), dict):
+        raise UserError(f"{result_file}: not a mechsynth result (no 'report' object)")
+    layers = write_dxf(data["report"], dxf_path, unit=data.get("length_unit", "mm"))
+    click.echo(f"wrote {dxf_path} (layers: {', '.join(layers)})")
+
+
 def _register_optional() -> None:
     """Attach command groups that live in their own layers (studies, fronts)."""
     from .front import front_command
