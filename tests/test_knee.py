@@ -533,3 +533,122 @@ def test_ternary_factors_place_e_and_f():
     u, v = ternary_factors(TABLE4_LINKS)
     assert abs(u) == pytest.approx(TABLE4_DESIGN["r9"] / TABLE4_DESIGN["r3"])
     assert abs(v) == pytest.approx(TABLE4_DESIGN["r10"] / TABLE4_DESIGN["r4"])
+
+
+# ---------------------------------------------------------- the four-bar alone
+FOURBAR_VARS = ("r1", "r2", "r3", "r4", "x0", "y0", "theta1", *(f"theta2_{i}" for i in range(1, 7)))
+
+
+def fourbar_design(prob: KneeProblem, six: np.ndarray) -> np.ndarray:
+    """The four-bar part of a six-bar design vector of KneeProblem()."""
+    names = KneeProblem().variables
+    return np.array([six[names.index(v)] for v in prob.variables])
+
+
+def test_fourbar_formulation_structure():
+    p = KneeProblem(formulation="fourbar")
+    assert p.dim == 13 and p.variables == FOURBAR_VARS
+    assert np.all(p.lower[:4] == 0) and np.all(p.upper[:4] == 60)
+    assert np.all(p.lower[4:6] == -50) and np.all(p.upper[4:6] == 50)
+    assert np.all(p.lower[6:] == 0) and np.allclose(p.upper[6:], TWO_PI)
+    assert p.constraint_names == (
+        "grashof_order_1",
+        "grashof_order_2",
+        "grashof_order_3",
+        "grashof_sum",
+        *(f"assembly_lower[{i}]" for i in range(1, 7)),
+        "stroke_one_direction",
+        "stroke_within_turn",
+    )
+    assert p.transmission == "off" and p.inactive_joints == "off" and not p.upper_along_stroke
+    assert not KneeProblem(formulation="fourbar", ordered_stroke=False).ordered_stroke
+    with_mu = KneeProblem(formulation="fourbar", transmission="both").constraint_names
+    assert "transmission_min" in with_mu and "transmission_opposite_max" in with_mu
+    s = p.settings()
+    json.dumps(s)
+    assert KneeProblem(**s).settings() == s
+    assert get_problem("knee", formulation="fourbar").dim == 13
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"inactive_joints": "collinear"}, "inactive_joints"),
+        ({"inactive_joints": "literal"}, "inactive_joints"),
+        ({"upper_along_stroke": True}, "upper_along_stroke"),
+    ],
+)
+def test_fourbar_rejects_six_bar_settings(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        KneeProblem(formulation="fourbar", **kwargs)
+
+
+def test_fourbar_matches_the_six_bar_columns():
+    """Objective and shared columns equal the six-bar's on the same r1…r4, pivot and angles."""
+    six = KneeProblem(transmission="both")
+    four = KneeProblem(formulation="fourbar", transmission="both")
+    rng = np.random.default_rng(11)
+    X6 = six.lower + rng.random((400, six.dim)) * (six.upper - six.lower)
+    X4 = np.stack([fourbar_design(four, x) for x in X6])
+    e6, e4 = six.evaluate(X6), four.evaluate(X4)
+    assert np.array_equal(e6.f, e4.f)  # inf where the ICR is not finite, in both
+    for j, name in enumerate(four.constraint_names):
+        a, b = e6.g[:, six.constraint_names.index(name)], e4.g[:, j]
+        assert np.allclose(a, b, equal_nan=True, rtol=1e-12, atol=1e-9), name
+    # and against the kinematics layer's own four-bar and ICR
+    r = [X4[:, i : i + 1] for i in range(7)]
+    pose = fourbar_pose(r[0], r[1], r[2], r[3], r[6], X4[:, 7:], 1, r[4], r[5])
+    f = (np.abs(icr(pose)[0] - four.targets) ** 2).sum(axis=1)
+    fin = np.isfinite(f)
+    assert np.array_equal(np.isfinite(e4.f), fin)
+    assert np.allclose(e4.f[fin], f[fin], rtol=1e-9)
+    for i in range(6):
+        col = four.constraint_names.index(f"assembly_lower[{i + 1}]")
+        assert np.allclose(e4.g[:, col], -pose.radicand[:, i], rtol=1e-9, atol=1e-6)
+
+
+def test_fourbar_of_the_published_design():
+    p = KneeProblem(formulation="fourbar")
+    x6 = design(KneeProblem())
+    x = fourbar_design(p, x6)
+    ev = p.evaluate(x)
+    assert ev.f[0] == pytest.approx(KneeProblem().evaluate(x6).f[0])
+    rep = {c["name"]: c for c in p.constraint_report(x)}
+    assert all(rep[n]["met"] for n in ("grashof_order_1", "grashof_sum", "assembly_lower[3]"))
+    assert rep["stroke_one_direction"]["met"] and rep["stroke_within_turn"]["met"]
+    # a stroke that goes back and forth violates the ordered stroke
+    y = x.copy()
+    y[8], y[9] = x[9], x[8]
+    assert p.evaluate(y).g[0, p.constraint_names.index("stroke_one_direction")] > 0
+    # a non-Grashof four-bar (crank longer than the coupler) violates eq. 2
+    z = x.copy()
+    z[1] = z[2] + 1.0
+    assert p.evaluate(z).g[0, 0] == pytest.approx(1.0)
+
+
+def test_fourbar_describe_contract():
+    p = KneeProblem(formulation="fourbar")
+    x = fourbar_design(p, design(KneeProblem()))
+    d = p.describe(x)
+    assert json.dumps(d, allow_nan=False)
+    m = d["metrics"]
+    assert m["rms"] == pytest.approx(math.sqrt(m["objective"] / 6))
+    assert m["transmission_angle_deg"] == pytest.approx(33.118, abs=1e-3)
+    pose = watt1_pose(TABLE4_LINKS, x[7:13])
+    assert np.allclose([complex(*g) for g in d["points"]["generated"]], pose.icr)
+    assert "polode" in d["curves"] and "stroke" in d["curves"]
+    for pts in d["curves"].values():
+        arr = np.asarray(pts, dtype=float)
+        assert arr.ndim == 2 and arr.shape[1] == 2 and np.all(np.isfinite(arr))
+    for name in ("full extension", "full flexion"):
+        pz = d["poses"][name]
+        assert set(pz["joints"]) == set("ABCD") and pz["ternary"] == []
+        assert ["B", "C"] in pz["links"]
+    ext = d["poses"]["full extension"]["joints"]
+    assert complex(*ext["C"]) == pytest.approx(complex(pose.C[0]))
+    assert d["constraints"] == p.constraint_report(x)
+    assert d["assembly_ranges"] == [[0.0, pytest.approx(TWO_PI)]]
+    assert d["design"] == p.design_dict(x)
+    assert "flexion" not in d and "inactive_joints" not in d
+    with pytest.raises(ValueError, match="fourbar"):
+        verify_published(p)

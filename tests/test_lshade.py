@@ -266,3 +266,104 @@ def test_termination_mapping_and_rule_instance() -> None:
         LShade(termination={"max_evals": 10})
     with pytest.raises(ValueError, match="rule_options"):
         LShade(rule=get_rule("deb"), rule_options={"normalize": False})
+
+
+# ------------------------------------------------------------ periodic variables
+class Ring:
+    """Angles in ``[0, 2π]``: ``f = Σ 1 − cos(x − c)``, minimum at c (here across the wrap).
+
+    ``periodic`` (None: no attribute) is the optional mask an OptProblem may declare.
+    """
+
+    def __init__(self, c: np.ndarray, periodic: np.ndarray | None) -> None:
+        self.c = np.asarray(c, dtype=float)
+        self.lower = np.zeros(self.c.size)
+        self.upper = np.full(self.c.size, 2 * np.pi)
+        if periodic is not None:
+            self.periodic = periodic
+        self.seen: list[np.ndarray] = []
+
+    def evaluate(self, X: np.ndarray) -> Evaluation:
+        X = np.atleast_2d(X)
+        self.seen.append(X.copy())
+        f = (1.0 - np.cos(X - self.c)).sum(axis=1)
+        # one constraint, met at the optimum: the first two angles 0.1 rad apart
+        # (measured the short way round, so it couples two variables across the wrap)
+        d = np.angle(np.exp(1j * (X[:, 1] - X[:, 0])))
+        g = np.abs(d - np.angle(np.exp(1j * (self.c[1] - self.c[0])))) - 1e-3
+        return Evaluation(f, g[:, None], np.zeros(1, dtype=bool))
+
+
+def test_wrap_diff_takes_the_short_arc() -> None:
+    from mechsynth.algorithms.lshade import _wrap_diff
+
+    D = np.array([[6.0, 6.0, -6.0], [3.0, 0.5, -3.5]])
+    per = np.array([True, False, True])
+    _wrap_diff(D, per, np.full(2, 2 * np.pi))
+    assert np.allclose(D, [[6.0 - 2 * np.pi, 6.0, 2 * np.pi - 6.0], [3.0, 0.5, 2 * np.pi - 3.5]])
+
+
+@pytest.mark.parametrize("rule", RULES)
+def test_periodic_variables_are_wrapped(rule: str) -> None:
+    c = np.array([6.25, 0.07, 3.0, 6.2])  # optimum straddling 0 ≡ 2π in two coordinates
+    per = np.array([True, True, False, True])
+    p = Ring(c, per)
+    r = LShade(rule=rule, max_evaluations=6000).minimize(p, seed=3)
+    assert r.feasible and r.f < 1e-10
+    assert np.allclose(np.angle(np.exp(1j * (r.x - c))), 0.0, atol=1e-5)
+    seen = np.vstack(p.seen)
+    assert np.all((seen >= p.lower) & (seen <= p.upper))  # wrapped into the box, never outside
+    # without the mask the constraint's band is cut in two by the bounds 0 and 2π, and
+    # the search ends on the wrong piece (f ≈ 1e-3 … 8e-3 for these rules and seed)
+    plain = LShade(rule=rule, max_evaluations=6000).minimize(Ring(c, None), seed=3)
+    assert plain.f > 1e-4
+
+
+def test_no_periodic_mask_or_all_false_is_the_plain_run() -> None:
+    c = np.array([6.25, 0.07, 3.0])
+    runs = [
+        LShade(max_evaluations=2000).minimize(Ring(c, m), seed=5)
+        for m in (None, np.zeros(3, dtype=bool))
+    ]
+    assert np.array_equal(runs[0].x, runs[1].x) and runs[0].nfev == runs[1].nfev
+
+
+def test_bad_periodic_mask_raises() -> None:
+    for bad in (np.ones(2, dtype=bool), np.array([1.0, 0.0, 1.0])):
+        with pytest.raises(ValueError, match="periodic"):
+            LShade(max_evaluations=500).minimize(Ring(np.zeros(3), bad), seed=0)
+
+
+def test_refine_run_starts_from_the_runs_bests() -> None:
+    class Recording(CountingProblem):
+        def __init__(self, problem: CECProblem) -> None:
+            super().__init__(problem)
+            self.batches: list[np.ndarray] = []
+
+        def evaluate(self, X: np.ndarray) -> Evaluation:
+            self.batches.append(np.atleast_2d(X).copy())
+            return super().evaluate(X)
+
+    p = Recording(PROBLEMS["g06"])
+    r = LShade(restarts=2, refine_share=0.3, max_evaluations=9000).minimize(p, seed=2)
+    runs = r.extra["runs"]
+    assert [run["refine"] for run in runs] == [False, False, False, True]
+    explore = sum(run["nfev"] for run in runs[:3])
+    # search: 90 % of the budget (10 % polish), of which 30 % for the refine run
+    assert abs(runs[3]["nfev"] - 0.3 * 8100) <= runs[3]["pop_init"]
+    assert r.nfev == p.rows <= 9000 and r.extra["refine"]["seeds"] >= 1
+    # the refine run's first population is the batch after the three runs' evaluations
+    sizes = np.cumsum([b.shape[0] for b in p.batches])
+    first = p.batches[int(np.searchsorted(sizes, explore, side="right"))]
+    assert first.shape[0] == runs[3]["pop_init"]
+    seeds = first[: r.extra["refine"]["seeds"]]
+    assert r.extra["refine"]["seeds"] <= 3
+    k = int(np.searchsorted(sizes, explore, side="right"))
+    before = np.vstack(p.batches[:k])
+    for row in seeds:  # every seed is a point the earlier runs evaluated
+        assert (before == row).all(axis=1).any()
+    assert p.problem.evaluate(seeds).feasible[0]  # best first: the runs end feasible on g06
+    assert r.feasible and abs(rel_err(p.problem, r)) <= TOL
+    assert all(r.f <= run["best_f"] for run in runs if run["feasible"])
+    with pytest.raises(ValueError, match="refine_share"):
+        LShade(refine_share=0.95)

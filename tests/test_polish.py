@@ -216,3 +216,52 @@ def test_bad_start_raises() -> None:
         polish(p, np.zeros(3), max_evaluations=10)
     with pytest.raises(ValueError, match="finite"):
         polish(p, np.array([np.nan, 1.0]), max_evaluations=10)
+
+
+class Ring:
+    """``f = 1 − cos(x − c)`` summed over angles in ``[0, 2π]``, optimum c near 2π.
+
+    Declares every variable periodic (period 2π) when ``periodic`` is True.
+    """
+
+    def __init__(self, dim: int = 2, c: float = 6.2, periodic: bool | None = True) -> None:
+        self.lower = np.zeros(dim)
+        self.upper = np.full(dim, 2 * np.pi)
+        self.c = c
+        if periodic is not None:
+            self.periodic = np.full(dim, periodic)
+        self.X: list[np.ndarray] = []
+
+    def evaluate(self, X: np.ndarray) -> Evaluation:
+        X = np.atleast_2d(X)
+        self.X.append(X.copy())
+        f = (1.0 - np.cos(X - self.c)).sum(axis=1)
+        g = (np.cos(X[:, :1]) - 1.5)  # never active: exercises the constraint path
+        return Evaluation(f, g, np.zeros(1, dtype=bool))
+
+
+def test_periodic_variables_cross_the_bound() -> None:
+    """From x = 0.1 the descent runs into the bound 0; a periodic variable wraps to 6.2."""
+    x0 = np.array([0.1, 0.2])
+    bounded = polish(Ring(periodic=None), x0, max_evaluations=2000, central=True)
+    assert np.allclose(bounded.x, 0.0)  # stuck at the bound: f = 2(1 - cos 0.083)
+    assert bounded.f == pytest.approx(2 * (1 - np.cos(6.2 - 2 * np.pi)))
+    p = Ring(periodic=True)
+    res = polish(p, x0, max_evaluations=2000, central=True)
+    assert res.f < 1e-12 and np.allclose(res.x, 6.2, atol=1e-5)
+    seen = np.vstack(p.X)
+    assert np.all((seen >= 0.0) & (seen <= 2 * np.pi))  # every point evaluated lies in the box
+    # an explicit mask overrides the problem's attribute
+    off = polish(Ring(periodic=True), x0, max_evaluations=2000, central=True,
+                 periodic=np.zeros(2, dtype=bool))
+    assert np.allclose(off.x, 0.0)
+    # an all-False mask is the same as none
+    assert np.array_equal(polish(Ring(periodic=False), x0, max_evaluations=500).x,
+                          polish(Ring(periodic=None), x0, max_evaluations=500).x)
+
+
+def test_bad_periodic_mask_raises() -> None:
+    with pytest.raises(ValueError, match="periodic"):
+        polish(Ring(), np.zeros(2), max_evaluations=10, periodic=np.ones(3, dtype=bool))
+    with pytest.raises(ValueError, match="periodic"):
+        polish(Ring(), np.zeros(2), max_evaluations=10, periodic=np.array([1.0, 0.0]))

@@ -50,34 +50,64 @@ the initial population's largest; the weights of each of the two kinds are
 normalised within the kind and the kind is weighted by its share of the
 successes, so objective and violation units never mix.
 
-Restarts.  ``restarts = R`` splits the main budget into ``R + 1`` independent
+Periodic variables.  A problem may declare an optional boolean mask
+``periodic`` (shape (d,), read with ``getattr``; the
+:class:`~mechsynth.algorithms.base.OptProblem` protocol stays minimal): variable
+``j`` is then periodic with period ``upper_j − lower_j`` (e.g. an angle in
+``[0, 2π]``), its two bounds being the same point.  For those columns the two
+difference vectors of the mutation are taken the short way round (wrapped into
+``[−P/2, P/2]``) and a trial value outside the box is wrapped back into it
+instead of being repaired towards the bound; the polish moves them freely
+(:func:`~mechsynth.algorithms.polish.polish`).  Without the mask (or an
+all-False one) a run is bit-identical to one on a problem without it.  An
+artificial bound on an angle otherwise traps the search: on the biped the
+best designs of ε runs sat on ``θ2^k = 0`` (J = 1.39e-4 and 1.53e-4, 1e6
+evaluations, seeds 0–1; with the mask 1.00e-4 both), on the knee (1e6
+evaluations, seeds 0–2) RMS 53.7 / 62.1 / 101 mm became 41.9 / 41.9 / 51.5 mm.
+
+Restarts.  ``restarts = R`` splits the search budget into ``R + 1`` independent
 runs (each with its own LPSR schedule and a fresh rule);
 ``restart_stagnation = k`` ends a run whose best has not improved for ``k``
-generations and starts a new one on the budget left.  The best over all runs
-is kept.
+generations and starts a new one on the budget left.  With
+``refine_share = s > 0`` the last share ``s`` of the search budget goes to one
+more run whose initial population holds the best individual of every earlier
+run (best first, duplicates dropped; the rest random), so that a basin found by
+a short run is worked out by a longer one (on the biped a J = 1.98e-5 design of
+a 1e5-evaluation run went to 9.1e-6 in a 5e5-evaluation run seeded with it).
+The best over all runs is kept.
 
 Polish.  With ``polish=True`` the last ``polish_share`` of the budget goes to
 :func:`~mechsynth.algorithms.polish.polish` (SLSQP) from the best point; the
 polished point is kept only if it is strictly better under the rule, so it is
 never worse or less feasible.  ``nfev`` includes the polish.
 
-Default rule and variant (measured, not assumed).  With the polish, all three
+Default rule, ε schedule, variant and budget (measured, not assumed).  With the polish, all three
 rules solve every problem in ``tests/cec_problems.py`` to a relative 5e-9 at
 10,000 evaluations (10 seeds each).  Without it, "seed002" never reaches
 feasibility on g06 and g08 even at 30,000 evaluations (its infeasible-vs-
 infeasible test counts violated constraints, a plateau), while ε and Deb do.
 On the knee problem (1e6 evaluations, 2 seeds) ε reached RMS 54-62 against Deb's
 138-171, and "seed002" stayed infeasible at 3e5; on the biped (5e5, 3 seeds)
-"seed002" reached J = 3.0e-5-8.4e-5 against 1.4e-4-1.6e-4 for ε and Deb.  ε is
-the default as the one rule that is never the worst; pass ``rule="seed002"``
-for the biped.  ``variant="jso"`` is the default: at 8,000 evaluations it
-solved all 63 (rule, problem, seed) cases, plain L-SHADE missed one (seed002
-on g08).
+"seed002" reached J = 3.0e-5-8.4e-5 against 1.4e-4-1.6e-4 for ε and Deb
+(those seed002 figures are the luck of a few seeds: on seeds 3–9 it gave
+1.1e-4–1.8e-4, and 1.4e-4–1.6e-4 at 2e6 evaluations).  ε is the default as the
+one rule that is never the worst.  Its decay share ``tc`` is 0.9 here
+(:data:`EPSILON_DEFAULTS`; the rule's own default is 0.5): on the knee with
+periodic angles, 10 seeds, the share of runs reaching the best basin (RMS 41.9
+mm) was 3/10 at ``tc = 0.5`` and 1e6 evaluations, 10/10 at ``tc = 0.8`` (1e6)
+and at ``tc = 0.9`` (6e5), 0/10 at ``tc = 0.3``: the knee's near-equality
+constraints need a long relaxed phase, and once ε is 0 its population has
+converged.  On the biped ``tc`` made no difference (J ≈ 1.0e-4 either way).
+``variant="jso"`` is the default: at 8,000 evaluations it solved all 63 (rule,
+problem, seed) cases, plain L-SHADE missed one (seed002 on g08).
 
-Budget and clock.  With ``max_evaluations`` (default ``10000·D`` when neither
-it nor ``max_time`` is given) the schedules run on evaluations and a seeded
-run is bit-reproducible.  With only ``max_time`` they run on wall time (``t`` =
-elapsed / time budget): useful for "best within 60 s", not reproducible.
+Budget and clock.  With ``max_evaluations`` (default
+:data:`DEFAULT_EVALS_PER_VARIABLE` ``· D`` = 50,000·D when neither it nor
+``max_time`` is given: 0.95e6 for the knee, 1.85e6 for the biped, about 10 s
+and 25 s on the 2-core development machine) the schedules run on evaluations
+and a seeded run is bit-reproducible.  With only ``max_time`` they run on wall
+time (``t`` = elapsed / time budget): useful for "best within 60 s", not
+reproducible.
 """
 
 from __future__ import annotations
@@ -97,9 +127,16 @@ from .base import Algorithm, Callback, OptimizeResult, OptProblem, Termination, 
 from .polish import POLISH_METHODS, PolishResult, polish
 from .selection import RULES, EpsilonRule, Rule, get_rule
 
-__all__ = ["LShade"]
+__all__ = ["DEFAULT_EVALS_PER_VARIABLE", "EPSILON_DEFAULTS", "LShade"]
 
 VARIANTS = ("jso", "lshade")
+
+#: default budget: evaluations per design variable (when neither max_evaluations nor
+#: max_time is given); see "Budget and clock" in the module docstring.
+DEFAULT_EVALS_PER_VARIABLE = 50_000
+#: ε-rule settings that differ from :class:`~mechsynth.algorithms.selection.EpsilonRule`'s
+#: own defaults when the rule is chosen by name (explicit rule_options override them).
+EPSILON_DEFAULTS: dict[str, float] = {"tc": 0.9}
 
 _REASONS = {
     "budget": "search budget spent",
@@ -158,6 +195,35 @@ def _check_float(
         raise ValueError(f"lshade: {name} must be a number in {bracket}{lo}, {hi}], got {v!r}")
 
 
+def _periodic_mask(
+    problem: OptProblem, lo: NDArray[np.float64], hi: NDArray[np.float64]
+) -> NDArray[np.bool_] | None:
+    """The problem's optional ``periodic`` mask (period ``upper − lower``), validated."""
+    per = getattr(problem, "periodic", None)
+    if per is None:
+        return None
+    per = np.asarray(per)
+    if per.dtype != bool or per.shape != lo.shape:
+        raise ValueError(
+            f"lshade: problem.periodic must be a boolean mask of shape {lo.shape}, "
+            f"got {per.dtype} {per.shape}"
+        )
+    per = per & (hi > lo)
+    return per if per.any() else None
+
+
+def _wrap_diff(D: NDArray[np.float64], per: NDArray[np.bool_], period: NDArray) -> None:
+    """In place: periodic columns of a difference ``D`` to the shortest signed arc."""
+    Dp = D[:, per]
+    Dp -= period * np.round(Dp / period)
+    D[:, per] = Dp
+
+
+def _beats(rule: Rule, a: Evaluation, b: Evaluation) -> bool:
+    """One-row ``a`` strictly better than one-row ``b`` under ``rule``."""
+    return bool(rule.better(a, b)[0] and not rule.better(b, a)[0])
+
+
 @dataclass
 class _Best:
     """Best individual under a rule-agnostic key: feasible by f, else by normalised violation."""
@@ -199,9 +265,11 @@ class _RunInfo:
     feasible: bool = False
     memory_f: list[float] = field(default_factory=list)
     memory_cr: list[float] = field(default_factory=list)
+    refine: bool = False
 
     def as_dict(self) -> dict[str, Any]:
         return {
+            "refine": self.refine,
             "nfev": self.nfev,
             "generations": self.generations,
             "reason": self.reason,
@@ -222,11 +290,12 @@ class LShade(Algorithm):
         Comparison rule (:mod:`mechsynth.algorithms.selection`); an instance is
         deep-copied for every run.  Default ε: see "Default rule" above.
     rule_options : dict, optional
-        Keyword settings of the rule (e.g. ``{"tc": 0.5}`` for ε).
+        Keyword settings of the rule (e.g. ``{"tc": 0.5}`` for ε).  For ε by
+        name, :data:`EPSILON_DEFAULTS` (``tc = 0.9``) fill in what is not given.
     variant : {"jso", "lshade"}
         Plain L-SHADE or with the jSO refinements (see the module docstring).
     max_evaluations : int, optional
-        Total budget, polish included.  Default ``10000·D`` unless ``max_time``
+        Total budget, polish included.  Default ``50000·D`` unless ``max_time``
         alone is given (then the schedules run on wall time).
     max_time : float, optional
         Wall-clock limit in seconds (polish included).
@@ -254,6 +323,10 @@ class LShade(Algorithm):
         Extra independent runs, the main budget split evenly.
     restart_stagnation : int, optional
         Restart a run after this many generations without improvement.
+    refine_share : float
+        Share of the search budget (evaluations, or time) given to a last run
+        whose initial population holds the best individual of every earlier
+        run (the rest random); 0 (default) for none.  See "Restarts".
     polish : bool
         Polish the best point with SLSQP at the end.
     polish_share : float
@@ -290,6 +363,7 @@ class LShade(Algorithm):
         p_best: float | None = None,
         restarts: int = 0,
         restart_stagnation: int | None = None,
+        refine_share: float = 0.0,
         polish: bool = True,
         polish_share: float = 0.1,
         polish_method: Literal["SLSQP", "trust-constr"] = "SLSQP",
@@ -337,6 +411,7 @@ class LShade(Algorithm):
         _check_float("p_best", p_best, 0.0, 1.0, lo_open=True, allow_none=True)
         _check_int("restarts", restarts, 0)
         _check_int("restart_stagnation", restart_stagnation, 1, allow_none=True)
+        _check_float("refine_share", refine_share, 0.0, 0.9)
         if not isinstance(polish, bool):
             raise ValueError(f"lshade: polish must be True or False, got {polish!r}")
         _check_float("polish_share", polish_share, 0.0, 0.9)
@@ -347,6 +422,8 @@ class LShade(Algorithm):
             )
         self.rule = rule
         self.rule_options = dict(rule_options or {})
+        if rule == "epsilon":
+            self.rule_options = {**EPSILON_DEFAULTS, **self.rule_options}
         self.variant = variant
         self.max_evaluations = None if max_evaluations is None else int(max_evaluations)
         self.max_time = None if max_time is None else float(max_time)
@@ -364,6 +441,7 @@ class LShade(Algorithm):
         self.p_best = float(p_best if p_best is not None else (0.25 if jso else 0.11))
         self.restarts = int(restarts)
         self.restart_stagnation = restart_stagnation
+        self.refine_share = float(refine_share)
         self.polish = polish
         self.polish_share = float(polish_share)
         self.polish_method = polish_method
@@ -394,6 +472,7 @@ class LShade(Algorithm):
             "p_best": self.p_best,
             "restarts": self.restarts,
             "restart_stagnation": self.restart_stagnation,
+            "refine_share": self.refine_share,
             "polish": self.polish,
             "polish_share": self.polish_share,
             "polish_method": self.polish_method,
@@ -445,13 +524,17 @@ class LShade(Algorithm):
 
         total = self.max_evaluations
         if total is None and self.max_time is None:
-            total = 10_000 * dim
+            total = DEFAULT_EVALS_PER_VARIABLE * dim
         time_driven = total is None
         share = self.polish_share if self.polish else 0.0
         main_evals = None if total is None else total - round(share * total)
         main_time = None if self.max_time is None else self.max_time * (1.0 - share)
+        # the search budget: independent runs, then (refine_share) one run seeded with their bests
+        rshare = self.refine_share
+        explore_evals = None if main_evals is None else main_evals - round(rshare * main_evals)
+        explore_time = None if main_time is None else main_time * (1.0 - rshare)
         runs_planned = self.restarts + 1
-        if main_evals is not None and main_evals // runs_planned < 2 * self.min_pop_size:
+        if explore_evals is not None and explore_evals // runs_planned < 2 * self.min_pop_size:
             raise ValueError(
                 f"lshade: a budget of {total} evaluations leaves {main_evals} for the search "
                 f"over {runs_planned} run(s), fewer than 2·min_pop_size = "
@@ -470,17 +553,18 @@ class LShade(Algorithm):
         judge: Rule | None = None
         judge_best: tuple[NDArray[np.float64], Evaluation] | None = None
         runs: list[_RunInfo] = []
+        run_bests: list[tuple[NDArray[np.float64], Evaluation]] = []
         last_pop: tuple[NDArray[np.float64], Evaluation] | None = None
         while True:
             runs_left = max(runs_planned - len(runs), 1)
-            if main_evals is not None:
-                left = main_evals - tracker.nfev
+            if explore_evals is not None:
+                left = explore_evals - tracker.nfev
                 run_evals: int | None = left // runs_left
             else:
                 run_evals = None
             run_time = None
-            if main_time is not None:
-                run_time = max(main_time - tracker.elapsed(), 0.0) / runs_left
+            if explore_time is not None:
+                run_time = max(explore_time - tracker.elapsed(), 0.0) / runs_left
             rule = self._new_rule()
             info = _RunInfo()
             X, ev, run_best = self._run(
@@ -497,23 +581,54 @@ class LShade(Algorithm):
             cands = [(X[i0], ev.take(np.array([i0])))]
             if run_best.x is not None and run_best.ev is not None:
                 cands.append((run_best.x, run_best.ev))
+            mine: tuple[NDArray[np.float64], Evaluation] | None = None
             for cx, cev in cands:
-                if judge_best is None or (
-                    judge.better(cev, judge_best[1])[0] and not judge.better(judge_best[1], cev)[0]
-                ):
+                if mine is None or _beats(judge, cev, mine[1]):
+                    mine = (cx.copy(), cev)
+                if judge_best is None or _beats(judge, cev, judge_best[1]):
                     judge_best = (cx.copy(), cev)
+            assert mine is not None
+            run_bests.append(mine)
             if tracker.done() or info.reason in ("budget", "time"):
                 if info.reason in ("budget", "time") and len(runs) < runs_planned:
-                    if self._budget_for_another(tracker, main_evals, main_time, dim):
+                    if self._budget_for_another(tracker, explore_evals, explore_time, dim):
                         continue
                 break
             if info.reason == "restart" and self._budget_for_another(
-                tracker, main_evals, main_time, dim
+                tracker, explore_evals, explore_time, dim
             ):
                 runs_planned = max(runs_planned, len(runs) + 1)
                 continue
             break
         assert judge is not None and judge_best is not None and last_pop is not None
+
+        refine_info: dict[str, Any] | None = None
+        if rshare > 0 and not tracker.done():
+            seeds = self._refine_seeds(judge, run_bests)
+            r_evals = None if main_evals is None else main_evals - tracker.nfev
+            r_time = None if main_time is None else max(main_time - tracker.elapsed(), 0.0)
+            if (r_evals is None or r_evals >= 2 * self.min_pop_size) and (
+                r_time is None or r_time > 0
+            ):
+                rule = self._new_rule()
+                info = _RunInfo()
+                X, ev, run_best = self._run(
+                    problem, lo, hi, rng, tracker, rule, best, r_evals, r_time, time_driven,
+                    info, seeds,
+                )
+                info.refine = True
+                runs.append(info)
+                last_pop = (X, ev)
+                i0 = int(rule.order(ev)[0])
+                cands = [(X[i0], ev.take(np.array([i0])))]
+                if run_best.x is not None and run_best.ev is not None:
+                    cands.append((run_best.x, run_best.ev))
+                for cx, cev in cands:
+                    if _beats(judge, cev, judge_best[1]):
+                        judge_best = (cx.copy(), cev)
+                refine_info = {"seeds": int(seeds.shape[0]), "nfev": info.nfev}
+            else:
+                refine_info = {"skipped": "no budget left"}
         x_best, ev_best = judge_best
 
         polish_info: dict[str, Any] | None = None
@@ -559,10 +674,22 @@ class LShade(Algorithm):
                 "rule": judge.settings(),
                 "runs": [r.as_dict() for r in runs],
                 "polish": polish_info,
+                "refine": refine_info,
                 "time_driven": time_driven,
                 "budget": total,
             },
         )
+
+    @staticmethod
+    def _refine_seeds(
+        judge: Rule, run_bests: list[tuple[NDArray[np.float64], Evaluation]]
+    ) -> NDArray[np.float64]:
+        """The independent runs' bests, best first by ``judge``, duplicates dropped."""
+        X = np.stack([x for x, _ in run_bests])
+        ev = Evaluation.concat([e for _, e in run_bests])
+        X = X[judge.order(ev)]
+        _, first = np.unique(X, axis=0, return_index=True)
+        return X[np.sort(first)]
 
     def _budget_for_another(
         self,
@@ -607,6 +734,10 @@ class LShade(Algorithm):
         nfev0 = tracker.nfev
         t0 = time.perf_counter()
         is_eps = isinstance(rule, EpsilonRule)
+        per = _periodic_mask(problem, lo, hi)
+        if per is not None:
+            period = (hi - lo)[per]
+            lop = lo[per]
 
         def progress() -> float:
             if time_driven:
@@ -703,14 +834,26 @@ class LShade(Algorithm):
             x2[in_pop] = X[r2[in_pop]]
             if n_arc:
                 x2[~in_pop] = archive[r2[~in_pop] - n]
-            V = X[r1]
-            V -= x2
+            D1 = X[r1]
+            D1 -= x2
+            D2 = X[pbest] - X
+            if per is not None:
+                _wrap_diff(D1, per, period)
+                _wrap_diff(D2, per, period)
+            V = D1
             V *= F[:, None]
             V += X
-            V += fw[:, None] * (X[pbest] - X)
+            V += fw[:, None] * D2
             cross = R[:, :dim] < cr[:, None]
             cross[idx, (R[:, dim + 4] * dim).astype(np.intp)] = True
             U = np.where(cross, V, X)
+            # ---- periodic variables wrap into [lower, upper)
+            if per is not None:
+                Up = U[:, per]
+                Up -= lop
+                np.mod(Up, period, out=Up)
+                Up += lop
+                U[:, per] = Up
             # ---- bound repair: midpoint of the parent and the violated bound
             low = U < lo
             if low.any():

@@ -129,6 +129,7 @@ class _Model:
         fd_step: float,
         central: bool,
         margin: float,
+        periodic: NDArray[np.bool_] | None = None,
     ) -> None:
         self.problem = problem
         self.rule = rule
@@ -143,6 +144,12 @@ class _Model:
             self.zlo = np.where(np.isfinite(lo), (lo - self.offset) / self.span, -np.inf)
             self.zhi = np.where(np.isfinite(hi), (hi - self.offset) / self.span, np.inf)
         self.zhi = np.where(self.fixed, self.zlo, self.zhi)
+        # periodic variables (period upper − lower): unbounded in z, wrapped into the box
+        per = np.zeros(lo.shape, dtype=bool) if periodic is None else periodic & finite
+        self.periodic = per & ~self.fixed
+        self.any_periodic = bool(self.periodic.any())
+        self.zlo = np.where(self.periodic, -np.inf, self.zlo)
+        self.zhi = np.where(self.periodic, np.inf, self.zhi)
         self.max_evaluations = max_evaluations
         self.deadline = None if max_time is None else time.perf_counter() + max_time
         self.fd_step = fd_step
@@ -162,7 +169,10 @@ class _Model:
 
     # ----------------------------------------------------------- mapping
     def to_x(self, Z: NDArray[np.float64]) -> NDArray[np.float64]:
-        return self.offset + np.clip(Z, self.zlo, self.zhi) * self.span
+        Z = np.clip(Z, self.zlo, self.zhi)
+        if self.any_periodic:
+            Z = np.where(self.periodic, np.mod(Z, 1.0), Z)
+        return self.offset + Z * self.span
 
     def to_z(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
         return np.clip((x - self.offset) / self.span, self.zlo, self.zhi)
@@ -308,8 +318,10 @@ class _Model:
         gs = g[self.cols] / self.gscale[self.cols]
         J = dg[self.cols] / self.gscale[self.cols, None]
         act = gs > -1e-8
-        span = self.zhi - self.zlo
-        movable = ~self.fixed & (z > self.zlo + 1e-12 * span) & (z < self.zhi - 1e-12 * span)
+        span = np.where(self.periodic, 1.0, self.zhi - self.zlo)
+        with np.errstate(invalid="ignore"):
+            inside = (z > self.zlo + 1e-12 * span) & (z < self.zhi - 1e-12 * span)
+        movable = ~self.fixed & (self.periodic | inside)
         JA = J[act][:, movable]
         if JA.size == 0:
             return
@@ -390,6 +402,7 @@ def polish(
     patience: int | None = 50,
     max_time: float | None = None,
     start: Evaluation | None = None,
+    periodic: ArrayLike | None = None,
 ) -> PolishResult:
     """Polish ``x0`` with a gradient-based local solver, never returning a worse point.
 
@@ -439,6 +452,12 @@ def polish(
         Wall-clock limit in seconds.
     start : Evaluation, optional
         The one-row evaluation of ``x0`` if already known (saves one evaluation).
+    periodic : array_like of bool (d,), optional
+        Variables periodic with period ``upper − lower`` (e.g. angles in
+        ``[0, 2π]``): the local solver moves them freely and every point is
+        wrapped back into the box, so a bound of such a variable never stops
+        the solver.  Default: the problem's optional ``periodic`` attribute
+        (none when it has none).
 
     Returns
     -------
@@ -486,7 +505,15 @@ def polish(
 
     own_rule = rule is None
     rule = DebRule() if rule is None else rule
-    model = _Model(problem, rule, max_evaluations, max_time, fd_step, central, margin)
+    per = getattr(problem, "periodic", None) if periodic is None else periodic
+    if per is not None:
+        per = np.asarray(per)
+        if per.dtype != bool or per.shape != lo.shape:
+            raise ValueError(
+                f"polish: periodic must be a boolean mask of shape {lo.shape}, "
+                f"got {per.dtype} {per.shape}"
+            )
+    model = _Model(problem, rule, max_evaluations, max_time, fd_step, central, margin, per)
     z0 = model.to_z(x0)
     x0c = model.to_x(z0[None, :])[0]
 

@@ -85,6 +85,29 @@ class Problem(ABC):
             cache = self.__dict__["_imaginary_cache"] = (self.constraints, mask)
         return cache[1]
 
+    #: True when every variable named ``theta*`` whose bounds span exactly one turn
+    #: enters the kinematics only through its direction, so that ``x`` and
+    #: ``x + 2π`` are the same design (tested per problem).
+    periodic_angles: ClassVar[bool] = False
+
+    @property
+    def periodic(self) -> NDArray[np.bool_] | None:
+        """Mask of the variables that are periodic over their bounds, or None.
+
+        A periodic variable's two bounds are the same point (an angle in
+        [0, 2π]); an optimiser may take differences the short way round and
+        wrap a trial back into the box instead of repairing it towards a bound
+        (see :mod:`mechsynth.algorithms.lshade`).  Derived from
+        :attr:`periodic_angles`.
+        """
+        if not self.periodic_angles:
+            return None
+        span = np.asarray(self.upper) - np.asarray(self.lower)
+        mask = np.array([v.startswith("theta") for v in self.variables]) & np.isclose(
+            span, 2.0 * np.pi, rtol=0.0, atol=1e-12
+        )
+        return mask if mask.any() else None
+
     @property
     def constraint_names(self) -> tuple[str, ...]:
         """Names of the constraint columns, in order."""

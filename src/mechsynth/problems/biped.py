@@ -147,6 +147,8 @@ class BipedProblem(Problem):
         On an invalid setting (the message names it).
     """
 
+    periodic_angles = True  # every theta* enters only through cos/sin (tests)
+
     name = "biped"
     length_unit = "m"
     chunk_size = 8192

@@ -86,6 +86,22 @@ descriptions; nothing normalised):
 assembly along the stroke), i.e. the paper's formulation with the corrected
 readings above; explicit keyword settings override the preset.
 
+``formulation="fourbar"`` keeps the lower four-bar ABCD alone (the mechanism
+whose ICR is the objective).  Its design vector has 13 variables::
+
+    r1 … r4, x0, y0, theta1, theta2_1 … theta2_6
+
+(r5 … r10 are not in it: nothing of this formulation depends on them), and its
+constraints are the Grashof order and sum (eqs. 2–3), the lower loop's
+assembly at the six precision points (eqs. 7–8) and, by default, the ordered
+stroke.  Everything that involves the upper loop or the ternary links is
+dropped: the triangles (eqs. 4–5), the upper radicands, the flexion (eqs.
+9–12), the inactive joints (eqs. 13–14, they involve E) and the assembly along
+the stroke (a Grashof crank-rocker, which the Grashof constraints enforce,
+assembles over the whole crank turn anyway).  Eq. 6 (transmission, a property
+of r1 … r4 alone) is off by default and may be switched on with
+``transmission``.  The objective is unchanged.
+
 Circuits: ``sigma = +1`` (C left of B → D) and ``tau = +1`` (G left of E → F)
 by default.  They are the circuits on which the published design works: on
 sigma = +1 its whole six-bar assembles over the full crank turn and its
@@ -116,6 +132,7 @@ from ..kinematics.loops import (
 from ..kinematics.watt1 import (
     Watt1Links,
     Watt1Pose,
+    assembly_ranges,
     ternary_factors,
     watt1_assembly,
     watt1_cycle,
@@ -126,6 +143,7 @@ from .knee_data import TABLE1_TARGETS, TABLE4_DESIGN, TABLE4_NOTES, TABLE4_PRINT
 
 __all__ = [
     "FORMULATIONS",
+    "FOURBAR_VARIABLES",
     "STROKE_BACKSTEP",
     "KneeProblem",
     "seed_error",
@@ -142,7 +160,13 @@ VARIABLES = (*LENGTHS, "x0", "y0", "theta1", *(f"theta2_{i}" for i in range(1, N
 FORMULATIONS: dict[str, dict[str, bool]] = {
     "default": {"ordered_stroke": True, "upper_along_stroke": True},
     "paper": {"ordered_stroke": False, "upper_along_stroke": False},
+    "fourbar": {"ordered_stroke": True, "upper_along_stroke": False},
 }
+#: design vector of ``formulation="fourbar"``: the lower four-bar and the crank angles.
+FOURBAR_VARIABLES = (
+    "r1", "r2", "r3", "r4", "x0", "y0", "theta1",
+    *(f"theta2_{i}" for i in range(1, N_POINTS + 1)),
+)
 INACTIVE_MODES = ("collinear", "literal", "off")
 TRANSMISSION_MODES = ("eq6", "both", "off")
 
@@ -248,23 +272,28 @@ class KneeProblem(Problem):
 
     Parameters
     ----------
-    formulation : {"default", "paper"}
+    formulation : {"default", "paper", "fourbar"}
         Preset of ``ordered_stroke`` and ``upper_along_stroke`` (both True for
         "default", both False for "paper"); explicit values override it.
+        "fourbar" is the lower four-bar alone (13 variables, see the module
+        docstring): ordered stroke on by default, no upper loop.
     length_max : float
         Upper bound of every link length (Table 2: 60 mm).
     pivot_box : float
         ``x0, y0`` lie in ``[-pivot_box, pivot_box]`` (Table 2: 50 mm).
     sigma, tau : {+1, -1}
         Lower (C left of B → D) and upper (G left of E → F) circuits.
-    inactive_joints : {"collinear", "literal", "off"}
-        Reading of eqs. 13–14 (see the module docstring).
-    transmission : {"eq6", "both", "off"}
-        Eq. 6 at θ2 = θ1 only, also at BD = r1 + r2, or neither.
+    inactive_joints : {"collinear", "literal", "off"}, optional
+        Reading of eqs. 13–14 (see the module docstring); default "collinear"
+        ("off", the only value allowed, for the four-bar).
+    transmission : {"eq6", "both", "off"}, optional
+        Eq. 6 at θ2 = θ1 only, also at BD = r1 + r2, or neither; default
+        "eq6" ("off" for the four-bar).
     ordered_stroke : bool, optional
         θ2^1 … θ2^6 run in one direction within one crank turn.
     upper_along_stroke : bool, optional
-        Both loops assembled at ``stroke_samples`` angles inside every increment.
+        Both loops assembled at ``stroke_samples`` angles inside every increment
+        (not available for the four-bar).
     stroke_samples : int
         K, the crank angles checked inside each of the five increments.
     n_individuals : int
@@ -286,6 +315,8 @@ class KneeProblem(Problem):
         On any invalid setting (the message names the setting and what is allowed).
     """
 
+    periodic_angles = True  # every theta* enters only through cos/sin (tests)
+
     name: ClassVar[str] = "knee"
     length_unit = "mm"
     #: describe(): polode samples farther than this factor times the farthest
@@ -300,8 +331,8 @@ class KneeProblem(Problem):
         pivot_box: float = 50.0,
         sigma: int = 1,
         tau: int = 1,
-        inactive_joints: str = "collinear",
-        transmission: str = "eq6",
+        inactive_joints: str | None = None,
+        transmission: str | None = None,
         ordered_stroke: bool | None = None,
         upper_along_stroke: bool | None = None,
         stroke_samples: int = 8,
@@ -319,6 +350,12 @@ class KneeProblem(Problem):
             )
         preset = FORMULATIONS[formulation]
         self.formulation = formulation
+        #: True for ``formulation="fourbar"``: the lower four-bar alone.
+        self.fourbar = formulation == "fourbar"
+        if inactive_joints is None:
+            inactive_joints = "off" if self.fourbar else "collinear"
+        if transmission is None:
+            transmission = "off" if self.fourbar else "eq6"
         self.length_max = _positive("length_max", length_max)
         self.pivot_box = _positive("pivot_box", pivot_box)
         self.sigma = _circuit("sigma", sigma)
@@ -327,6 +364,11 @@ class KneeProblem(Problem):
             raise ValueError(
                 f"knee: setting 'inactive_joints' must be one of {', '.join(INACTIVE_MODES)}, "
                 f"got {inactive_joints!r}"
+            )
+        if self.fourbar and inactive_joints != "off":
+            raise ValueError(
+                "knee: setting 'inactive_joints' must be 'off' for formulation 'fourbar' "
+                f"(eqs. 13-14 involve the ternary link's joint E), got {inactive_joints!r}"
             )
         self.inactive_joints = inactive_joints
         if transmission not in TRANSMISSION_MODES:
@@ -342,6 +384,11 @@ class KneeProblem(Problem):
             "upper_along_stroke",
             preset["upper_along_stroke"] if upper_along_stroke is None else upper_along_stroke,
         )
+        if self.fourbar and self.upper_along_stroke:
+            raise ValueError(
+                "knee: setting 'upper_along_stroke' must be false for formulation 'fourbar' "
+                "(it has no upper loop)"
+            )
         if isinstance(stroke_samples, bool) or not isinstance(stroke_samples, int | np.integer):
             raise ValueError(
                 f"knee: setting 'stroke_samples' must be an integer >= 1, got {stroke_samples!r}"
@@ -383,9 +430,12 @@ class KneeProblem(Problem):
         self.flexion_tol = _positive("flexion_tol", flexion_tol)
         self.inactive_tol = _positive("inactive_tol", inactive_tol)
 
-        self.variables = VARIABLES
-        lo = [0.0] * 10 + [-self.pivot_box, -self.pivot_box, 0.0] + [0.0] * N_POINTS
-        hi = [self.length_max] * 10 + [self.pivot_box, self.pivot_box, TWO_PI] + [TWO_PI] * 6
+        n_len = 4 if self.fourbar else 10
+        self.variables = FOURBAR_VARIABLES if self.fourbar else VARIABLES
+        #: position of theta2_1 … theta2_6 in the design vector
+        self._th2 = slice(n_len + 3, n_len + 3 + N_POINTS)
+        lo = [0.0] * n_len + [-self.pivot_box, -self.pivot_box, 0.0] + [0.0] * N_POINTS
+        hi = [self.length_max] * n_len + [self.pivot_box, self.pivot_box, TWO_PI] + [TWO_PI] * 6
         self.lower = np.array(lo)
         self.upper = np.array(hi)
         self.constraints = self._build_constraints()
@@ -442,19 +492,22 @@ class KneeProblem(Problem):
                 "seed 000 eq. 3",
                 f"r1 + r2 - r3 - r4 + {m:g} <= 0 (mm): Grashof crank-rocker",
             ),
-            C(
-                "triangle_bce",
-                "imaginary",
-                "seed 000 eq. 4",
-                "ternary BCE (r3, r5, r9) exists: longest side minus the two others (mm)",
-            ),
-            C(
-                "triangle_cdf",
-                "imaginary",
-                "seed 000 eq. 5",
-                "ternary CDF (r4, r8, r10) exists: longest side minus the two others (mm)",
-            ),
         ]
+        if not self.fourbar:
+            cs += [
+                C(
+                    "triangle_bce",
+                    "imaginary",
+                    "seed 000 eq. 4",
+                    "ternary BCE (r3, r5, r9) exists: longest side minus the two others (mm)",
+                ),
+                C(
+                    "triangle_cdf",
+                    "imaginary",
+                    "seed 000 eq. 5",
+                    "ternary CDF (r4, r8, r10) exists: longest side minus the two others (mm)",
+                ),
+            ]
         if self.transmission != "off":
             cs += [
                 C(
@@ -494,6 +547,8 @@ class KneeProblem(Problem):
             )
             for i in range(1, N_POINTS + 1)
         ]
+        if self.fourbar:
+            return tuple(cs + self._stroke_constraints())
         cs += [
             C(
                 f"assembly_upper[{i}]",
@@ -540,6 +595,12 @@ class KneeProblem(Problem):
                 )
                 for i, eq in ((1, 13), (N_POINTS, 14))
             ]
+        return tuple(cs + self._stroke_constraints())
+
+    def _stroke_constraints(self) -> list[Constraint]:
+        """The two additions to the paper (ordered stroke, assembly along the stroke)."""
+        C = Constraint
+        cs: list[Constraint] = []
         if self.ordered_stroke:
             cs += [
                 C(
@@ -572,7 +633,7 @@ class KneeProblem(Problem):
                     f"-min radicand of the upper loop at {k} angles inside each increment (mm^4)",
                 ),
             ]
-        return tuple(cs)
+        return cs
 
     # ----------------------------------------------------------- evaluation
     def _evaluate(self, X: NDArray[np.float64]) -> tuple[NDArray, NDArray]:
@@ -585,6 +646,8 @@ class KneeProblem(Problem):
         (``arctan2``).  Cross-checked against
         :func:`~mechsynth.kinematics.watt1.watt1_pose` in the tests.
         """
+        if self.fourbar:
+            return self._evaluate_fourbar(X)
         n = X.shape[0]
         Xt = np.ascontiguousarray(X.T)
         links = Watt1Links(*Xt[:13])  # fields shaped (designs,)
@@ -653,10 +716,49 @@ class KneeProblem(Problem):
         g = np.concatenate([np.reshape(r, (-1, n)) for r in rows], axis=0)
         return f, np.ascontiguousarray(g.T)
 
+    def _evaluate_fourbar(self, X: NDArray[np.float64]) -> tuple[NDArray, NDArray]:
+        """``formulation="fourbar"``: the lower four-bar's ICR error and its constraints.
+
+        The same objective and the same Grashof, transmission, lower-assembly
+        and ordered-stroke columns as the six-bar (eqs. 2–3, 6, 7–8), computed
+        from the 13 variables ``r1 … r4, x0, y0, theta1, theta2_1 … theta2_6``.
+        """
+        n = X.shape[0]
+        Xt = np.ascontiguousarray(X.T)
+        r1, r2, r3, r4, x0, y0, theta1 = Xt[:7]
+        th2 = Xt[self._th2]  # (6, designs)
+        A = x0 + 1j * y0
+        D = A + r1 * np.exp(1j * theta1)
+        B = A + r2 * np.exp(1j * th2)
+        C, rad_l = circle_intersection(B, r3, D, r4, self.sigma)
+        P, _ = line_intersection(A, B - A, D, C - D)
+        dz = P - self.targets[:, None]
+        with np.errstate(invalid="ignore", over="ignore"):
+            f = (dz.real * dz.real + dz.imag * dz.imag).sum(axis=0)
+        m = self.grashof_margin
+        rows: list[NDArray[np.float64]] = [
+            r2 - r3 + m,
+            r3 - r4 + m,
+            r4 - r1 + m,
+            r1 + r2 - r3 - r4 + m,
+        ]
+        if self.transmission != "off":
+            mu = transmission_angle(r3, r4, np.abs(r1 - r2))
+            rows += [0.25 * np.pi - mu, mu - 0.75 * np.pi]
+        if self.transmission == "both":
+            mu2 = transmission_angle(r3, r4, r1 + r2)
+            rows += [0.25 * np.pi - mu2, mu2 - 0.75 * np.pi]
+        rows.append(-rad_l)
+        if self.ordered_stroke:
+            _, _, backward, sweep = stroke_increments(th2, axis=0)
+            rows += [backward, sweep - TWO_PI]
+        g = np.concatenate([np.reshape(r, (-1, n)) for r in rows], axis=0)
+        return f, np.ascontiguousarray(g.T)
+
     # ------------------------------------------------------------- describe
     def stroke_angles(self, x: ArrayLike, per_increment: int = 24) -> NDArray[np.float64]:
         """Crank angles from θ2^1 to θ2^6 along the stroke (as :func:`stroke_increments`)."""
-        th2 = np.asarray(x, dtype=float).reshape(-1)[13:19]
+        th2 = np.asarray(x, dtype=float).reshape(-1)[self._th2]
         delta = stroke_increments(th2)[0]
         s = np.arange(per_increment) / per_increment
         path = (th2[:-1, None] + delta[:, None] * s[None, :]).reshape(-1)
@@ -732,6 +834,8 @@ class KneeProblem(Problem):
         ``circuits``, ``assembly_ranges``, ``settings``, ``design``.
         """
         x = np.asarray(x, dtype=float).reshape(-1)
+        if self.fourbar:
+            return self._describe_fourbar(x)
         links_s = Watt1Links(*(float(v) for v in x[:13]))
         th2 = x[13:19]
         pose = watt1_pose(links_s, th2, self.sigma, self.tau)
@@ -819,6 +923,103 @@ class KneeProblem(Problem):
             "circuits": {"sigma": self.sigma, "tau": self.tau},
             "assembly_ranges": [[a, b] for a, b in cyc.ranges],
             "assembly_ranges_deg": [[math.degrees(a), math.degrees(b)] for a, b in cyc.ranges],
+            "settings": self.settings(),
+            "design": self.design_dict(x),
+        }
+
+
+    def _describe_fourbar(self, x: NDArray[np.float64]) -> dict[str, Any]:
+        """:meth:`describe` for ``formulation="fourbar"``: the four-bar ABCD only.
+
+        Keys as for the six-bar, without the flexion and inactive-joint extras;
+        the poses draw A, B, C, D.
+        """
+        r1, r2, r3, r4, x0, y0, theta1 = (float(v) for v in x[:7])
+        th2 = x[self._th2]
+
+        def pose_at(t: ArrayLike) -> Any:
+            return fourbar_pose(r1, r2, r3, r4, theta1, t, self.sigma, x0, y0)
+
+        pose = pose_at(th2)
+        P, _ = icr(pose)
+        with np.errstate(invalid="ignore", over="ignore"):
+            d = np.abs(P - self.targets)
+            sq = d * d
+        total = float(sq.sum()) if np.all(np.isfinite(sq)) else math.inf
+        fin = math.isfinite(total)
+        mu, mu2 = (
+            float(np.degrees(transmission_angle(r3, r4, bd))) for bd in (abs(r1 - r2), r1 + r2)
+        )
+        metrics = {
+            "objective": total,
+            "rms": math.sqrt(total / N_POINTS) if fin else math.inf,
+            "mean_distance": float(d.mean()) if fin else math.inf,
+            "max_distance": float(d.max()) if fin else math.inf,
+            "seed_error": float(seed_error(total, self.n_individuals)),
+            "transmission_angle_deg": mu,
+            "transmission_angle_opposite_deg": mu2,
+        }
+        t_full = TWO_PI * np.arange(360) / 360
+        full = pose_at(t_full)
+        z_full, cross = icr(full)
+        ok = full.assembled
+        sgn = np.sign(cross)
+        curves: dict[str, list[list[float]]] = {}
+        brk = ~ok | (sgn != np.roll(sgn, 1))
+        z_full = np.where(ok, z_full, complex(np.nan, np.nan))
+        for i, seg in enumerate(self._curve_segments(z_full, brk, closed=True)):
+            curves["polode" if i == 0 else f"polode_{i + 1}"] = seg
+        st = self.stroke_angles(x)
+        spose = pose_at(st)
+        sz, scross = icr(spose)
+        sz = np.where(spose.assembled, sz, complex(np.nan, np.nan))
+        ssgn = np.sign(scross)
+        sbrk = ~spose.assembled | (ssgn != np.roll(ssgn, 1))
+        for i, seg in enumerate(self._curve_segments(sz, sbrk, closed=False)):
+            curves["stroke" if i == 0 else f"stroke_{i + 1}"] = seg
+        delta, direction, backward, sweep = stroke_increments(th2)
+
+        def pt(z: complex) -> list[float | None]:
+            return [float(z.real), float(z.imag)] if np.isfinite(z) else [None, None]
+
+        def pose_dict(j: int) -> dict[str, Any]:
+            joints = {
+                k: [float(v[j].real), float(v[j].imag)]
+                for k, v in (("A", pose.A), ("B", pose.B), ("C", pose.C), ("D", pose.D))
+                if np.isfinite(v[j])
+            }
+            links = [["A", "D"], ["A", "B"], ["B", "C"], ["D", "C"]]
+            return {
+                "joints": joints,
+                "links": [lk for lk in links if all(q in joints for q in lk)],
+                "ternary": [],
+                "ground": ["A", "D"],
+                "theta2": float(th2[j]),
+                "icr": [float(P[j].real), float(P[j].imag)] if np.isfinite(P[j]) else None,
+            }
+
+        ranges = assembly_ranges(t_full, ok)
+        return {
+            "metrics": metrics,
+            "points": {
+                "targets": [pt(z) for z in self.targets],
+                "generated": [pt(z) for z in P],
+            },
+            "curves": curves,
+            "poses": {"full extension": pose_dict(0), "full flexion": pose_dict(N_POINTS - 1)},
+            "constraints": self.constraint_report(x),
+            "distances": [float(v) if np.isfinite(v) else None for v in d],
+            "stroke": {
+                "theta2_deg": [float(v) for v in np.degrees(th2)],
+                "increments_deg": [float(v) for v in np.degrees(delta)],
+                "direction": int(direction),
+                "direction_meaning": "+1 counter-clockwise, -1 clockwise",
+                "backward_deg": float(np.degrees(backward)),
+                "sweep_deg": float(np.degrees(sweep)),
+            },
+            "circuits": {"sigma": self.sigma},
+            "assembly_ranges": [[a, b] for a, b in ranges],
+            "assembly_ranges_deg": [[math.degrees(a), math.degrees(b)] for a, b in ranges],
             "settings": self.settings(),
             "design": self.design_dict(x),
         }
@@ -920,6 +1121,11 @@ def verify_published(problem: KneeProblem | None = None) -> dict[str, Any]:
         JSON-able; ``conclusion`` sums it up in words.
     """
     prob = problem if problem is not None else KneeProblem()
+    if prob.fourbar:
+        raise ValueError(
+            "verify_published re-evaluates the published six-bar; it needs a six-bar "
+            "formulation ('default' or 'paper'), not 'fourbar'"
+        )
     design = dict(TABLE4_DESIGN)
     links = Watt1Links(*(design[k] for k in (*LENGTHS, "x0", "y0", "theta1")))
     targets = prob.targets
