@@ -6,7 +6,7 @@ of the goals)::
     python benchmarks/bench_quality.py                       # every goal, 10 seeds
     python benchmarks/bench_quality.py --seeds 3 --only knee fourbar
     python benchmarks/bench_quality.py --quick               # 2 seeds, budgets / 5: a smoke run
-    python benchmarks/bench_quality.py --declare-periodic    # see below
+    python benchmarks/bench_quality.py --no-periodic         # see below
 
 Every run is what ``mechsynth run knee`` / ``mechsynth run biped`` does: the
 problem with its default settings, ``lshade`` with its default settings (except
@@ -28,11 +28,12 @@ Goals (feasible runs only count):
     The lower four-bar alone (``KneeProblem(formulation="fourbar")``: Grashof,
     assembly at the points, ordered stroke): RMS ≤ 9.5 mm, counted per seed.
 
-``--declare-periodic`` gives every problem that has no ``periodic`` attribute
-the mask of its angle variables (names starting with ``theta``; their period is
-their range ``[0, 2π]``), i.e. what the proposed ``Problem.periodic`` attribute
-would declare; the output says which was used.  Wall times depend on the load
-of the machine: the load average is printed with them.
+The knee and biped problems declare their angles periodic
+(``Problem.periodic_angles``); ``--no-periodic`` runs them without that
+declaration (a subclass with ``periodic_angles = False``, everything else the
+same), to show what the wrapping of the angles is worth.  The output says which
+was used.  Wall times depend on the load of the machine: the load average is
+printed with them.
 """
 
 from __future__ import annotations
@@ -94,16 +95,19 @@ GOALS: dict[str, Goal] = {
 THRESHOLDS = {"biped": 3e-5, "biped-10k": 1e-4, "knee": 51.5, "fourbar": 9.5}
 
 
-def periodic_angles(problem: Problem) -> np.ndarray:
-    """The mask of the angle variables (``theta…``), whose range is one period."""
-    return np.array([v.startswith("theta") for v in problem.variables])
+def without_periodic(problem: Problem) -> Problem:
+    """The same problem, its angles not declared periodic (``periodic`` is None)."""
+    cls = type(problem)
+    plain = type(cls.__name__, (cls,), {"periodic_angles": False})
+    out = plain(**problem.settings())
+    assert out.periodic is None
+    return out
 
 
-def run_goal(goal: Goal, seeds: int, quick: bool, declare_periodic: bool) -> dict[str, Any]:
+def run_goal(goal: Goal, seeds: int, quick: bool, no_periodic: bool) -> dict[str, Any]:
     problem = get_problem(goal.problem, **goal.problem_settings)
-    declared = getattr(problem, "periodic", None) is not None
-    if declare_periodic and not declared:
-        problem.periodic = periodic_angles(problem)  # type: ignore[attr-defined]
+    if no_periodic:
+        problem = without_periodic(problem)
     asettings = dict(goal.algorithm_settings)
     algorithm = get_algorithm("lshade", **asettings)
     if quick and "max_evaluations" not in asettings:
@@ -115,10 +119,10 @@ def run_goal(goal: Goal, seeds: int, quick: bool, declare_periodic: bool) -> dic
         asettings["max_evaluations"] = max(budget // 5, 10_000)
         algorithm = get_algorithm("lshade", **asettings)
     periodic = getattr(problem, "periodic", None)
-    if declared:
-        pdesc = "declared by the problem"
+    if periodic is not None:
+        pdesc = f"{int(np.count_nonzero(periodic))} angles (declared by the problem)"
     else:
-        pdesc = "added by --declare-periodic" if periodic is not None else "none"
+        pdesc = "none" + (" (--no-periodic)" if no_periodic else "")
     print(f"\n== {goal.name}: {goal.text}")
     print(
         f"   problem {goal.problem} {goal.problem_settings or ''} (D = {problem.dim}), "
@@ -181,8 +185,8 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, default=None, help="seeds 0..n-1 (default 10; 2 quick)")
     ap.add_argument("--quick", action="store_true", help="2 seeds, default budgets / 5")
     ap.add_argument("--only", nargs="+", choices=sorted(GOALS), help="goals to run")
-    ap.add_argument("--declare-periodic", action="store_true",
-                    help="give problems without a periodic mask the one of their angles")
+    ap.add_argument("--no-periodic", action="store_true",
+                    help="run the problems without their periodic-angle declaration")
     ap.add_argument("--json", help="write the figures to this file")
     a = ap.parse_args()
     seeds = a.seeds if a.seeds is not None else (2 if a.quick else 10)
@@ -190,7 +194,7 @@ def main() -> None:
         ap.error("--seeds must be >= 1")
     names = a.only or list(GOALS)
     print(f"bench_quality: {seeds} seed(s), cpus {os.cpu_count()}, load {os.getloadavg()}")
-    out = [run_goal(GOALS[n], seeds, a.quick, a.declare_periodic) for n in names]
+    out = [run_goal(GOALS[n], seeds, a.quick, a.no_periodic) for n in names]
     if a.json:
         with open(a.json, "w") as fh:
             json.dump(out, fh, indent=1)

@@ -98,6 +98,12 @@ mm) was 3/10 at ``tc = 0.5`` and 1e6 evaluations, 10/10 at ``tc = 0.8`` (1e6)
 and at ``tc = 0.9`` (6e5), 0/10 at ``tc = 0.3``: the knee's near-equality
 constraints need a long relaxed phase, and once ε is 0 its population has
 converged.  On the biped ``tc`` made no difference (J ≈ 1.0e-4 either way).
+With these defaults (``benchmarks/bench_quality.py``, seeds 0–9): knee RMS
+41.92 mm on 9 seeds, 94.4 mm on one; biped J = 1.0046e-4 on 9 seeds and
+1.15e-7 on one — the biped has a deep basin (J ≈ 1e-7 … 1e-6, ground link of
+the first four-bar pointing left, θ1 ≈ 3.5) that about one run in ten to
+forty finds, whatever the rule, ``p_best``, population, ``tc``, restarts or
+budget tried; the broad basin at ≈ 1e-4 (θ1 ≈ 5.8) captures the others.
 ``variant="jso"`` is the default: at 8,000 evaluations it solved all 63 (rule,
 problem, seed) cases, plain L-SHADE missed one (seed002 on g08).
 
