@@ -35,9 +35,8 @@ computed comes last).  The point then says so (source
 worse as ``L`` grows, and a bound with a feasible design is followed only by
 bounds with feasible designs.  If the algorithm's ``minimize`` accepts a
 keyword ``x0`` (initial individuals, shape (k, d)), the carried design is also
-put into the new run's initial population; the L-SHADE implementation has no
-such hook at present, so there the carried design does not take part in the
-new search and only competes with its result.
+put into the new run's initial population (``LShade.minimize`` does), so it
+both seeds the new search and competes with its result.
 
 Pivot box
 ---------
