@@ -72,6 +72,22 @@ def _draw_pose(ax: Any, pose: Mapping[str, Any], colour: str, label: str) -> Non
         ax.annotate(name, (p[0], p[1]), textcoords="offset points", xytext=(3, 3), fontsize=7)
 
 
+def _focus(ax: Any, report: Mapping[str, Any]) -> None:
+    """Frame the precision points (a polode can run off to infinity)."""
+    pts = report.get("points", {}) or {}
+    xy = np.concatenate([_xy(pts.get("targets")), _xy(pts.get("generated"))])
+    xy = xy[np.isfinite(xy).all(axis=1)]
+    if len(xy) < 2:
+        return
+    lo, hi = xy.min(axis=0), xy.max(axis=0)
+    size = max(float((hi - lo).max()), 1e-12)
+    c = 0.5 * (lo + hi)
+    half = 0.5 * size * 1.6
+    ax.set_aspect("equal", adjustable="box")
+    ax.set_xlim(c[0] - half, c[0] + half)
+    ax.set_ylim(c[1] - half, c[1] + half)
+
+
 def plot_report(
     report: Mapping[str, Any],
     path: str | os.PathLike[str],
@@ -85,6 +101,7 @@ def plot_report(
     _draw_points(ax, report)
     ax.set_title("(a) targets vs generated, full-cycle curve")
     ax.set_aspect("equal", adjustable="datalim")
+    _focus(ax, report)
     ax.legend(loc="best", fontsize=8)
     ax = axes[1]
     tg = _xy((report.get("points", {}) or {}).get("targets"))
