@@ -111,11 +111,21 @@ class Evaluation:
         return ~self.feasible & ~self.is_imaginary
 
     def total_violation(self, scale: NDArray[np.float64] | None = None) -> NDArray[np.float64]:
-        """Sum of violations per individual, optionally each column divided by ``scale``."""
+        """Sum of violations per individual, optionally each column divided by ``scale``.
+
+        Cached per ``scale`` object (the comparison rules fit their scale once and
+        ask for it several times a generation); do not modify a scale in place.
+        """
+        key = ("total_violation", None if scale is None else id(scale))
+        hit = self._cache.get(key)
+        if hit is not None and hit[0] is scale:
+            return hit[1]
         v = self.violation
         if scale is not None:
             v = v / np.where(scale > 0, scale, 1.0)
-        return v.sum(axis=1) + np.where(np.isfinite(self.f), 0.0, np.inf)
+        out = v.sum(axis=1) + np.where(np.isfinite(self.f), 0.0, np.inf)
+        self._cache[key] = (scale, out)
+        return out
 
     def take(self, idx: NDArray[np.int64] | NDArray[np.bool_]) -> Evaluation:
         """Rows ``idx`` as a new :class:`Evaluation`."""
