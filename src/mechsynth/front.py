@@ -105,8 +105,9 @@ FRONT_PROBLEMS = ("knee",)
 DEFAULT_BOUNDS: tuple[float, ...] = tuple(float(v) for v in range(40, 151, 10))
 #: Table 2: pivot box 50 mm for links up to 60 mm.
 DEFAULT_PIVOT_RATIO = 50.0 / 60.0
-#: evaluations per (L, seed) when neither a budget nor a time limit is given.
-DEFAULT_MAX_EVALUATIONS = 200_000
+#: evaluations per (L, seed) when neither a budget nor a time limit is given: the
+#: default lshade budget for the knee's 19 variables (50,000 per variable).
+DEFAULT_MAX_EVALUATIONS = 950_000
 #: Table 2's link length bound (mm), marked on the plot.
 TABLE2_LENGTH = 60.0
 SCHEMA = "mechsynth.front/1"
