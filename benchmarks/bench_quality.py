@@ -9,10 +9,14 @@ of the goals)::
     python benchmarks/bench_quality.py --no-periodic         # see below
 
 Every run is what ``mechsynth run knee`` / ``mechsynth run biped`` does: the
-problem with its default settings, ``lshade`` with its default settings (except
-where a goal fixes the budget), through :func:`mechsynth.run.run`, seeds 0 … n−1.
-The best design is re-evaluated with the problem's own ``evaluate``: "feasible"
-means every constraint met there.
+problem with the settings that command uses (:func:`mechsynth.presets.problem_defaults`:
+the biped's crank angles solved per point), ``lshade`` with the settings that
+command uses (:func:`mechsynth.presets.paper_settings`; a goal may fix the
+budget), through :func:`mechsynth.run.run`, seeds 0 … n−1.  The best design is
+re-evaluated with the problem's own ``evaluate``: "feasible" means every
+constraint met there; a biped design with solved crank angles is also
+re-evaluated as the paper's 37-variable vector by the paper's problem
+(``BipedProblem()``), and that verdict is the one counted.
 
 Goals (feasible runs only count):
 
@@ -20,7 +24,12 @@ Goals (feasible runs only count):
     J ≤ 1e-5 m² for the best seed and median J ≤ 3e-5, each run within 60 s.
 ``biped-10k``
     At the paper's budget (10,000 evaluations, seed 002: NP = 20, G = 500):
-    median J ≤ 1e-4.
+    median J ≤ 1e-4.  With solved crank angles an evaluation samples a crank
+    turn (72 angles and refinements) where the paper's evaluates 20 positions:
+    the wall time is printed beside it.
+
+``biped-variables`` and ``biped-variables-10k`` (not run by default) are the
+same two goals on the paper's 37-variable form (``cranks="variables"``).
 ``knee``
     Table 2's bounds, default constraint readings: RMS ICR distance
     ``sqrt(f/6) ≤ 51.5`` mm in at least 9 of the seeds (9 of 10), each run within 30 s.
@@ -50,6 +59,7 @@ from typing import Any
 import numpy as np
 
 from mechsynth.algorithms import get_algorithm
+from mechsynth.presets import paper_settings, problem_defaults
 from mechsynth.problems import get_problem
 from mechsynth.problems.base import Problem
 from mechsynth.run import run
@@ -69,16 +79,26 @@ class Goal:
     verdict: Callable[[np.ndarray], bool]
 
 
+_BIPED = problem_defaults("biped", "lshade")
+_BIPED_37 = {"cranks": "variables"}
+
+
+def _biped_best(v: np.ndarray) -> bool:
+    return bool(np.min(v) <= 1e-5 and np.median(v) <= 3e-5)
+
+
+def _biped_10k(v: np.ndarray) -> bool:
+    return bool(np.median(v) <= 1e-4)
+
+
 GOALS: dict[str, Goal] = {
     "biped": Goal(
-        "biped", "biped", {}, {}, "J", 60.0,
-        "best J <= 1e-5, median J <= 3e-5, each run <= 60 s",
-        lambda v: bool(np.min(v) <= 1e-5 and np.median(v) <= 3e-5),
+        "biped", "biped", _BIPED, {}, "J", 60.0,
+        "best J <= 1e-5, median J <= 3e-5, each run <= 60 s", _biped_best,
     ),
     "biped-10k": Goal(
-        "biped-10k", "biped", {}, {"max_evaluations": 10_000}, "J", None,
-        "median J <= 1e-4 at 10,000 evaluations",
-        lambda v: bool(np.median(v) <= 1e-4),
+        "biped-10k", "biped", _BIPED, {"max_evaluations": 10_000}, "J", None,
+        "median J <= 1e-4 at 10,000 evaluations", _biped_10k,
     ),
     "knee": Goal(
         "knee", "knee", {}, {}, "RMS", 30.0,
@@ -91,8 +111,20 @@ GOALS: dict[str, Goal] = {
         lambda v: bool(np.all(v <= 9.5)),
     ),
 }
+#: goals on the paper's 37-variable biped, run only when named with --only
+EXTRA_GOALS: dict[str, Goal] = {
+    "biped-variables": Goal(
+        "biped-variables", "biped", _BIPED_37, {}, "J", 60.0,
+        "as 'biped', crank angles as variables (37)", _biped_best,
+    ),
+    "biped-variables-10k": Goal(
+        "biped-variables-10k", "biped", _BIPED_37, {"max_evaluations": 10_000}, "J", None,
+        "as 'biped-10k', crank angles as variables (37)", _biped_10k,
+    ),
+}
 #: per-seed thresholds counted in the summary line
-THRESHOLDS = {"biped": 3e-5, "biped-10k": 1e-4, "knee": 51.5, "fourbar": 9.5}
+THRESHOLDS = {"biped": 3e-5, "biped-10k": 1e-4, "knee": 51.5, "fourbar": 9.5,
+              "biped-variables": 3e-5, "biped-variables-10k": 1e-4}
 
 
 def without_periodic(problem: Problem) -> Problem:
@@ -108,7 +140,8 @@ def run_goal(goal: Goal, seeds: int, quick: bool, no_periodic: bool) -> dict[str
     problem = get_problem(goal.problem, **goal.problem_settings)
     if no_periodic:
         problem = without_periodic(problem)
-    asettings = dict(goal.algorithm_settings)
+    asettings = {**paper_settings(goal.problem, "lshade", problem.dim),
+                 **goal.algorithm_settings}
     algorithm = get_algorithm("lshade", **asettings)
     if quick and "max_evaluations" not in asettings:
         budget = algorithm.settings()["max_evaluations"]
@@ -138,6 +171,14 @@ def run_goal(goal: Goal, seeds: int, quick: bool, no_periodic: bool) -> dict[str
         ev = problem.evaluate(x[None, :])
         feasible = bool(ev.feasible[0])
         f = float(ev.f[0])
+        if getattr(problem, "cranks", "variables") == "solved":
+            # the verdict of the paper's problem on the 37-vector (the same numbers)
+            paper = get_problem(goal.problem, **{**problem.settings(), "cranks": "variables"})
+            ev37 = paper.evaluate(problem.full_design(x)[None, :])
+            if bool(ev37.feasible[0]) != feasible or float(ev37.f[0]) != f:
+                print(f"   seed {seed}: the 37-variable re-evaluation differs: "
+                      f"J = {float(ev37.f[0]):.6g}, feasible={bool(ev37.feasible[0])}")
+            feasible, f = bool(ev37.feasible[0]), float(ev37.f[0])
         value = f if goal.figure == "J" else math.sqrt(f / 6.0)
         in_time = goal.time_limit is None or wall <= goal.time_limit
         rows.append(
@@ -184,7 +225,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n", 1)[0])
     ap.add_argument("--seeds", type=int, default=None, help="seeds 0..n-1 (default 10; 2 quick)")
     ap.add_argument("--quick", action="store_true", help="2 seeds, default budgets / 5")
-    ap.add_argument("--only", nargs="+", choices=sorted(GOALS), help="goals to run")
+    ap.add_argument("--only", nargs="+", choices=sorted({**GOALS, **EXTRA_GOALS}),
+                    help="goals to run (default: all but the biped-variables ones)")
     ap.add_argument("--no-periodic", action="store_true",
                     help="run the problems without their periodic-angle declaration")
     ap.add_argument("--json", help="write the figures to this file")
@@ -194,7 +236,7 @@ def main() -> None:
         ap.error("--seeds must be >= 1")
     names = a.only or list(GOALS)
     print(f"bench_quality: {seeds} seed(s), cpus {os.cpu_count()}, load {os.getloadavg()}")
-    out = [run_goal(GOALS[n], seeds, a.quick, a.no_periodic) for n in names]
+    out = [run_goal({**GOALS, **EXTRA_GOALS}[n], seeds, a.quick, a.no_periodic) for n in names]
     if a.json:
         with open(a.json, "w") as fh:
             json.dump(out, fh, indent=1)

@@ -23,6 +23,9 @@ Protocol (see ``benchmarks/peers.py`` for each adapter's settings):
 * the final answer is re-evaluated by the problem's own ``evaluate``;
   feasible means every constraint met (``g <= 0``) and a finite objective,
   exactly :attr:`mechsynth.evaluation.Evaluation.feasible`;
+* problems: ``knee``, ``biped`` (the paper's 37 variables) and ``biped-solved``
+  (the same J and constraints, crank angles solved per point: 17 variables, each
+  evaluation a sampled crank turn, so dearer: compare the wall times);
 * reported: the objective ``f`` (knee: Σ d² in mm²; biped: J in m²) and, for
   the knee, the RMS ICR distance ``sqrt(f / 6)`` in mm; best and median over
   the seeds of the feasible runs, the feasibility rate, mean wall and CPU
@@ -69,7 +72,21 @@ from peers import (
     get_adapter,
 )
 
-DEFAULT_PROBLEMS = ("knee", "biped")
+DEFAULT_PROBLEMS = ("knee", "biped", "biped-solved")
+#: problem names of this benchmark -> (registry name, settings): the biped in the
+#: paper's form (37 variables: lengths, angles, 20 crank angles) and with its crank
+#: angles solved per point (17 variables; mechsynth's default for lshade)
+PROBLEM_FORMS: dict[str, tuple[str, dict[str, Any]]] = {
+    "knee": ("knee", {}),
+    "biped": ("biped", {"cranks": "variables"}),
+    "biped-solved": ("biped", {"cranks": "solved"}),
+}
+
+
+def make_problem(name: str) -> Any:
+    """A problem of this benchmark by its name here (:data:`PROBLEM_FORMS`)."""
+    reg, settings = PROBLEM_FORMS.get(name, (name, {}))
+    return get_problem(reg, **settings)
 DEFAULT_BUDGETS = (10_000, 200_000)
 DEFAULT_SEEDS = 5
 
@@ -84,7 +101,7 @@ def problem_metric(problem_name: str, problem: Any) -> tuple[str, Any]:
     if problem_name == "knee":
         n = len(problem.settings().get("targets", [None] * 6))
         return "RMS [mm]", lambda f: math.sqrt(f / n) if math.isfinite(f) and f >= 0 else math.nan
-    if problem_name == "biped":
+    if problem_name in ("biped", "biped-solved"):
         return "J [m²]", lambda f: f
     return "f", lambda f: f
 
@@ -394,7 +411,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if any(b < 1 for b in budgets) or not seeds or not names:
         ap.error("need budgets >= 1, at least one seed and one optimiser")
 
-    problems = {p: get_problem(p) for p in args.problems}
+    problems = {p: make_problem(p) for p in args.problems}
     opts = {"penalty_weight": args.penalty_weight}
     adapters = {n: get_adapter(n, **opts) for n in names}
     plan = [(p, b, n, s) for p in problems for b in sorted(budgets) for n in names for s in seeds]

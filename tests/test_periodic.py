@@ -8,9 +8,11 @@ import pytest
 from mechsynth.problems import get_problem
 
 
-@pytest.mark.parametrize("name", ["knee", "biped"])
-def test_declared_periodic_angles_are_periodic(name):
-    p = get_problem(name)
+@pytest.mark.parametrize(
+    ("name", "settings"), [("knee", {}), ("biped", {}), ("biped", {"cranks": "solved"})]
+)
+def test_declared_periodic_angles_are_periodic(name, settings):
+    p = get_problem(name, **settings)
     per = p.periodic
     assert per is not None and per.shape == (p.dim,)
     assert all(p.variables[i].startswith("theta") for i in np.flatnonzero(per))

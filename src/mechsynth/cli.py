@@ -40,7 +40,7 @@ def _problem_settings(name: str, **opts: Any) -> dict[str, Any]:
     """CLI options that apply to a problem, as its constructor settings."""
     allowed = {
         "knee": ("length_max", "pivot_box"),
-        "biped": ("length_max",),
+        "biped": ("length_max", "cranks"),
     }.get(name, ())
     out = {}
     for k, v in opts.items():
@@ -125,7 +125,11 @@ def load_design_file(path: str, problem: Problem) -> dict[str, Any]:
             raise UserError(
                 f"{path}: this result is for problem '{data.get('problem')}', not '{problem.name}'"
             )
-        data = data["design"]
+        full = (data.get("report") or {}).get("full_design")
+        design = data["design"]
+        if isinstance(full, dict) and set(full) == set(problem.variables) != set(design):
+            design = full  # e.g. a solved-cranks biped result evaluated with its crank angles
+        data = design
     try:
         problem.design_vector(data, where=path)
     except DesignError as e:
@@ -203,6 +207,9 @@ def cli() -> None:
 _problem_options = [
     click.option("--length-max", type=float, help="Upper bound of every link length."),
     click.option("--pivot-box", type=float, help="Knee: crank pivot within ±this (mm)."),
+    click.option("--cranks", type=click.Choice(["variables", "solved"]),
+                 help="Biped: crank angles as design variables (the paper's 37) or solved "
+                      "per point (17 variables). run: solved for lshade, else variables."),
 ]
 
 
@@ -235,8 +242,8 @@ def _add(options: list) -> Any:
 def run_cmd(target: str, algorithm: str | None, seed: int, population: int | None,
             generations: int | None, cr: float | None, max_evals: int | None,
             max_time: float | None, length_max: float | None, pivot_box: float | None,
-            targets: str | None, timing: str | None, unit: str | None, out: str | None,
-            quiet: bool, as_json: bool, no_plot: bool) -> None:
+            cranks: str | None, targets: str | None, timing: str | None, unit: str | None,
+            out: str | None, quiet: bool, as_json: bool, no_plot: bool) -> None:
     """Synthesise a mechanism: TARGET is knee, biped, path, or a problem FILE.toml."""
     from .run import run, write_json
 
@@ -245,6 +252,11 @@ def run_cmd(target: str, algorithm: str | None, seed: int, population: int | Non
     if target.endswith(".toml"):
         from .problemfile import load_problem_file
 
+        given = [f for f, v in (("--length-max", length_max), ("--pivot-box", pivot_box),
+                                 ("--cranks", cranks)) if v is not None]
+        if given:
+            raise UserError(f"{'/'.join(given)}: a problem file sets the problem's settings in "
+                            "its [problem] table (see mechsynth example knee|biped)")
         spec = load_problem_file(target)
         problem = spec.problem
         algorithm = algorithm or spec.algorithm
@@ -259,15 +271,19 @@ def run_cmd(target: str, algorithm: str | None, seed: int, population: int | Non
 
         if not targets:
             raise UserError("problem 'path' needs --targets FILE.csv (x,y columns)")
-        if length_max is not None or pivot_box is not None:
-            raise UserError("--length-max/--pivot-box do not apply to 'path'; use a problem "
-                            "file's [bounds] (mechsynth example path)")
+        if length_max is not None or pivot_box is not None or cranks is not None:
+            raise UserError("--length-max/--pivot-box/--cranks do not apply to 'path'; use a "
+                            "problem file's [bounds] (mechsynth example path)")
         problem = path_problem(targets, unit=unit or "m", timing=timing)
     else:
         if targets or timing or unit:
             raise UserError("--targets/--timing/--unit apply to the 'path' problem only")
-        settings = _problem_settings(target, length_max=length_max, pivot_box=pivot_box)
-        problem = build_problem(target, **settings)
+        algorithm = algorithm or DEFAULT_ALGORITHM.get(target, "lshade")
+        from .presets import problem_defaults
+
+        settings = _problem_settings(target, length_max=length_max, pivot_box=pivot_box,
+                                     cranks=cranks)
+        problem = build_problem(target, **{**problem_defaults(target, algorithm), **settings})
     algorithm = algorithm or DEFAULT_ALGORITHM.get(problem.name, "lshade")
     from .presets import paper_settings
 
@@ -328,12 +344,13 @@ def _print_notes(console: Console, data: dict[str, Any]) -> None:
 @click.option("--json", "as_json", is_flag=True, help="Print the evaluation as JSON.")
 @click.option("--plot", type=click.Path(dir_okay=False), help="Write the picture to this PNG.")
 def evaluate_cmd(problem_name: str, design_file: str, length_max: float | None,
-                 pivot_box: float | None, as_json: bool, plot: str | None) -> None:
+                 pivot_box: float | None, cranks: str | None, as_json: bool,
+                 plot: str | None) -> None:
     """Evaluate a given design (named variables) and print its report."""
     from .run import evaluate_design
 
     problem = build_problem(problem_name, **_problem_settings(
-        problem_name, length_max=length_max, pivot_box=pivot_box))
+        problem_name, length_max=length_max, pivot_box=pivot_box, cranks=cranks))
     design = load_design_file(design_file, problem)
     data = evaluate_design(problem, design)
     if plot:

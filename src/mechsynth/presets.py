@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from typing import Any
 
-__all__ = ["paper_settings"]
+__all__ = ["paper_settings", "problem_defaults"]
 
 
 def paper_settings(problem: str, algorithm: str, dim: int | None = None) -> dict[str, Any]:
@@ -29,4 +29,19 @@ def paper_settings(problem: str, algorithm: str, dim: int | None = None) -> dict
 
         if dim is None or dim == len(TABLE2_BITS):
             return {"nbits": list(TABLE2_BITS)}
+    return {}
+
+
+def problem_defaults(problem: str, algorithm: str) -> dict[str, Any]:
+    """Problem settings that ``mechsynth run PROBLEM`` uses with ``algorithm`` by default.
+
+    The biped's crank angles are solved per point for mechsynth's own ``lshade``
+    (``cranks="solved"``: 17 variables; see
+    :mod:`mechsynth.problems.biped`), and left as design variables, the paper's
+    37-variable problem, for the seed algorithms ``de`` and ``ga`` (their runs
+    reproduce the paper's setting).  Explicit settings override these; a
+    result records the settings it ran with.
+    """
+    if problem == "biped":
+        return {"cranks": "solved" if algorithm == "lshade" else "variables"}
     return {}

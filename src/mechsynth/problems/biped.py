@@ -32,6 +32,18 @@ mu5_max[k] / mu5_min[k]      infeasible  eq. 54 / spec; k in {n, 1 … n_a − 1
 P4y/P8y/P11y_min[k]          infeasible  eq. 56 (P11) / spec (P4, P8); all k
 ===========================  ==========  =======================================
 
+Crank angles as variables or solved (``cranks``).  ``cranks="variables"``
+(default) is the paper's 37-variable problem.  With ``cranks="solved"`` the
+design vector is the 17 dimensions ``[l1 … l14, θ1, θ5, x_ini]`` and each θ2^k
+is solved per target point by :meth:`BipedProblem.solve_cranks` (the closest
+foot point of a crank turn that meets that position's own constraints); ``J``
+and every ``g`` column are then those of the paper's problem at the expanded
+37-vector (:meth:`BipedProblem.full_design`), the same numbers.  The θ2^k
+enter only the objective and their own position's constraints (radicands,
+five-bar transmission at the stance set, morphology), so the inner problem
+separates into one 1-D problem per point; the outer search no longer has to
+find 20 crank angles in step with the dimensions.
+
 Bounds (eq. 61, Table 3) are the algorithm's business, not g columns:
 lengths in ``[0, length_max]`` (0.2 m reproduces the paper; Table 3 prints 0.5),
 angles in ``[0, 2π]``, ``x_ini`` in ``[−0.5, 0.5]``.
@@ -61,6 +73,16 @@ from .biped_data import TABLE4_J_BEST, TABLE5, TABLE6, TABLE6_CASE7_L8_AS_PRINTE
 __all__ = ["BipedProblem", "desired_trajectory", "table6_design", "verify_published"]
 
 TWO_PI = 2.0 * math.pi
+#: the two design-vector forms (module docstring: "Crank angles as variables or solved")
+CRANKS = ("variables", "solved")
+#: lengths, θ1, θ5, x_ini: the design vector without the crank angles
+N_DIMENSIONS = 17
+#: score offset of a crank sample that violates its position's constraints
+_INFEASIBLE = 1e6
+#: sectioning of an interval towards a constraint edge of the crank turn: steps, and
+#: points per step (each step shrinks it 9-fold: 5°/9^4 ≈ 0.0008°)
+_EDGE_SECTIONS = 4
+_EDGE_SECTIONS_POINTS = 8
 QUARTER_PI = 0.25 * math.pi
 THREE_QUARTER_PI = 0.75 * math.pi
 
@@ -140,6 +162,11 @@ class BipedProblem(Problem):
         P4, P8 and P11 must stay above this height [m] (−0.25, eq. 56).
     tol_h : float
         Tolerance of the triangle angle-sum equalities (1e-10, eqs. 46–49).
+    cranks : {"variables", "solved"}
+        Crank angles θ2^k as design variables (the paper's problem, default), or
+        solved per point from the 17 dimensions (:meth:`solve_cranks`).
+    crank_samples : int
+        Crank angles sampled per turn by :meth:`solve_cranks` (72: 5° steps).
 
     Raises
     ------
@@ -166,6 +193,8 @@ class BipedProblem(Problem):
         branch_signs: BranchSigns | Mapping[str, int] | None = None,
         morphology_floor: float = -0.25,
         tol_h: float = 1e-10,
+        cranks: str = "variables",
+        crank_samples: int = 72,
     ) -> None:
         self.length_max = _positive("length_max", length_max)
         self.step_length = _positive("step_length", step_length)
@@ -179,6 +208,10 @@ class BipedProblem(Problem):
         self.tol_h = _finite("tol_h", tol_h)
         if self.tol_h < 0.0:
             raise ValueError(f"tol_h must be >= 0, got {tol_h!r}")
+        if cranks not in CRANKS:
+            raise ValueError(f"cranks must be one of {', '.join(CRANKS)}, got {cranks!r}")
+        self.cranks = cranks
+        self.crank_samples = _count("crank_samples", crank_samples, 8)
         if branch_signs is None:
             self.branch_signs = PAPER_SIGNS
         elif isinstance(branch_signs, BranchSigns):
@@ -201,17 +234,21 @@ class BipedProblem(Problem):
             )
 
         n = self.n_positions
-        self.variables = (
+        self.full_variables = (
             *_LINK_NAMES,
             "theta1",
             "theta5",
             "x_ini",
             *(f"theta2_{k}" for k in range(1, n + 1)),
         )
-        self.lower = np.concatenate([np.zeros(16), [-0.5], np.zeros(n)])
-        self.upper = np.concatenate(
+        lower = np.concatenate([np.zeros(16), [-0.5], np.zeros(n)])
+        upper = np.concatenate(
             [np.full(14, self.length_max), [TWO_PI, TWO_PI, 0.5], np.full(n, TWO_PI)]
         )
+        nv = N_DIMENSIONS if cranks == "solved" else N_DIMENSIONS + n
+        self.variables = self.full_variables[:nv]
+        self.lower, self.upper = lower[:nv], upper[:nv]
+        self._crank_grid = np.arange(self.crank_samples) * (TWO_PI / self.crank_samples)
         self._target0 = desired_trajectory(
             0.0, self.step_length, self.swing_height, self.n_stance, self.n_swing, self.y_ini
         )
@@ -240,6 +277,8 @@ class BipedProblem(Problem):
             "branch_signs": self.branch_signs.as_dict(),
             "morphology_floor": self.morphology_floor,
             "tol_h": self.tol_h,
+            "cranks": self.cranks,
+            "crank_samples": self.crank_samples,
         }
 
     def targets(self, x_ini: ArrayLike = 0.0) -> NDArray[np.complex128]:
@@ -390,8 +429,273 @@ class BipedProblem(Problem):
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
             self._design_constraints(X, g)
             for i in range(0, n, b):
-                self._evaluate_block(X[i : i + b], f[i : i + b], g[i : i + b])
+                XF = self._full_block(X[i : i + b])
+                self._evaluate_block(XF, f[i : i + b], g[i : i + b])
         return f, g
+
+    # ------------------------------------------------------------ crank angles
+    def _full_block(self, X: NDArray[np.float64]) -> NDArray[np.float64]:
+        if self.cranks == "variables":
+            return X
+        return np.concatenate([X, self._solve_cranks(X)], axis=1)
+
+    def full_design(self, X: ArrayLike) -> NDArray[np.float64]:
+        """Designs as the paper's full vectors ``[l1 … l14, θ1, θ5, x_ini, θ2^1 … θ2^n]``.
+
+        With ``cranks="variables"`` a copy of ``X``; with ``"solved"`` ``X`` (17
+        columns) followed by :meth:`solve_cranks`.  Shape of ``X`` kept: (d,) or (k, d).
+        """
+        X = np.asarray(X, dtype=float)
+        one = X.ndim == 1
+        X2 = np.atleast_2d(X)
+        if X2.shape[1] != self.dim:
+            raise DesignError(f"{self.name}: a design has {self.dim} variables, got {X2.shape[1]}")
+        if self.cranks == "variables":
+            out = X2.copy()
+        else:
+            out = np.empty((X2.shape[0], len(self.full_variables)))
+            b = self.block_size
+            with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+                for i in range(0, X2.shape[0], b):
+                    out[i : i + b] = self._full_block(X2[i : i + b])
+        return out[0] if one else out
+
+    def solve_cranks(self, X: ArrayLike) -> NDArray[np.float64]:
+        """Crank angle θ2^k of every target point, solved from the dimensions.
+
+        For each design (the first 17 entries of each row of ``X``: lengths,
+        θ1, θ5, x_ini) and each target point ``k`` it returns the crank angle
+        whose foot point is closest to ``Ē_k`` among those that meet position
+        ``k``'s own constraints (radicands of eq. 59, morphology of eq. 56,
+        and the five-bar transmission of eq. 54 at the stance set); if none
+        does, the least violating one.  Vectorised over designs and points:
+
+        1. the crank turn is sampled at ``crank_samples`` angles; at each the
+           foot and the summed violation of the position constraints;
+        2. per point, the best sample by (violation, distance); refined by the
+           vertex of the parabola through it and its two neighbours and then
+           two Newton steps (central differences, δ = 1e-3 rad), each step
+           kept only if it stays feasible and comes closer;
+        3. the sample closest regardless of constraints, refined by two Newton
+           steps on the distance alone, replaces it if it ends feasible and
+           closer (an optimum next to a narrow infeasible band of the crank
+           turn, which the samples step over);
+        4. a constrained optimum lies on the edge of an infeasible band of the
+           turn where the distance falls into the band: the sample pairs
+           (feasible, infeasible) with an end closer than the best so far (the
+           best on each side of a band) and the Newton steps of 2. that ended infeasible
+           but closer are sectioned four times at eight points (to h/6561),
+           keeping the feasible end.
+
+        Measured against a 0.05° scan (``tests/test_biped_cranks.py``): on
+        designs whose points all lie within 5 cm of their targets, over 99 % of
+        the points are within 0.02 mm of the scan's closest feasible angle and
+        all within 1 mm (where two local minima of the turn are almost equally
+        close, the one with the closer sample is refined); on random designs 95 %
+        (a feasible window narrower than a sample step can be missed).
+
+        Returns
+        -------
+        ndarray, shape (k, n)
+            Angles in [0, 2π); deterministic in ``X``.
+        """
+        X = np.atleast_2d(np.asarray(X, dtype=float))[:, :N_DIMENSIONS]
+        out = np.empty((X.shape[0], self.n_positions))
+        b = self.block_size
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            for i in range(0, X.shape[0], b):
+                out[i : i + b] = self._solve_cranks(X[i : i + b])
+        return out
+
+    def _position_state(
+        self, X: NDArray[np.float64], T: NDArray[np.float64]
+    ) -> tuple[NDArray, NDArray, NDArray, NDArray]:
+        """Foot x, y and violations (all positions, stance-only) at crank angles T (k, m)."""
+        core = eightbar_core(X[:, :14], X[:, 14], X[:, 15], T, self.branch_signs)
+        floor = self.morphology_floor
+        v = np.maximum(-core.rad_fourbar, 0.0).sum(axis=1)
+        v += np.maximum(-core.rad_fivebar, 0.0)
+        v += np.maximum(floor - core.P48y, 0.0).sum(axis=1)
+        v += np.maximum(floor - core.P11y, 0.0)
+        dth = core.theta12 - core.theta11
+        vs = np.maximum(dth + (TWO_PI - THREE_QUARTER_PI), 0.0)
+        vs += np.maximum((QUARTER_PI - TWO_PI) - dth, 0.0)
+        ok = np.isfinite(core.Ex) & np.isfinite(core.Ey) & np.isfinite(v)
+        v = np.where(ok, v, np.inf)
+        vs = np.where(np.isfinite(vs), vs, np.inf)
+        return core.Ex, core.Ey, v, vs
+
+    def _solve_cranks(self, X: NDArray[np.float64]) -> NDArray[np.float64]:
+        """:meth:`solve_cranks` of one block (inside np.errstate).
+
+        Every kinematic evaluation stacks all the angles it needs side by side in
+        one :func:`eightbar_core` call (the cost of a call is mostly fixed for the
+        small populations late in a run), about a dozen calls per block in all.
+        """
+        k, m, M = X.shape[0], self.n_positions, self.crank_samples
+        stance = np.zeros(m, dtype=bool)
+        stance[self._stance_idx] = True
+        tx = self._target_x + X[:, 16:17]  # (k, m)
+        ty = np.broadcast_to(self._target_y, (k, m))
+        h = TWO_PI / M
+        dl = 1e-3  # finite-difference step [rad]
+        INF = _INFEASIBLE
+
+        def score_of(ex, ey, v, vs, tx_, ty_, st):
+            d = ex - tx_
+            d *= d
+            d += np.square(ey - ty_)
+            d[~np.isfinite(d)] = np.inf
+            viol = v + np.where(st, vs, 0.0)
+            return np.where(viol > 0.0, INF + viol, d), d
+
+        def scores(*Ts):
+            """(score, distance²) pairs at each (k, m) angle array, in one call."""
+            r = len(Ts)
+            sc, d = score_of(*self._position_state(X, np.hstack(Ts)), np.tile(tx, (1, r)),
+                             np.tile(ty, (1, r)), np.tile(stance, r))
+            return [(sc[:, i * m : (i + 1) * m], d[:, i * m : (i + 1) * m]) for i in range(r)]
+
+        def newton(fm, f0, fp, ok):
+            """Newton step on a function sampled at −dl, 0, +dl (0 where not ok)."""
+            g2 = (fm - 2.0 * f0 + fp) / (dl * dl)
+            ok = ok & (g2 > 0.0) & np.isfinite(g2)
+            g1 = (fp - fm) / (2.0 * dl)
+            return np.clip(np.where(ok, -g1 / np.where(ok, g2, 1.0), 0.0), -h, h), ok
+
+        # 1. The turn sampled; samples × points (k, m, M): distance² and feasibility.
+        grid = np.broadcast_to(self._crank_grid, (k, M))
+        ex, ey, v, vs = self._position_state(X, grid)  # (k, M)
+        D = ex[:, None, :] - tx[:, :, None]
+        D *= D
+        D += np.square(ey[:, None, :] - ty[:, :, None])
+        D[~np.isfinite(D)] = np.inf
+        f_any = v == 0.0
+        f_stance = f_any & (vs == 0.0)
+        st3 = stance[None, :, None]
+        feas = np.where(st3, f_stance[:, None, :], f_any[:, None, :])
+        S = np.where(feas, D, INF + np.where(st3, (v + vs)[:, None, :], v[:, None, :]))
+        j = np.argmin(S, axis=2)
+        take = lambda A, jj: np.take_along_axis(A, jj[..., None], axis=2)[..., 0]  # noqa: E731
+        s0, sm, sp = take(S, j), take(S, (j - 1) % M), take(S, (j + 1) % M)
+        T = self._crank_grid[j]
+        best = s0
+        # 2. Refinements.  B from the best sample: parabola vertex, then two Newton steps
+        # (the derivatives evaluated with each proposal), kept when feasible and closer;
+        # a closer infeasible proposal marks a constraint edge.
+        den = sm - 2.0 * s0 + sp
+        ok = (s0 < INF) & (sm < INF) & (sp < INF) & (den > 0.0)
+        V0 = T + np.clip(np.where(ok, 0.5 * h * (sm - sp) / np.where(ok, den, 1.0), 0.0), -h, h)
+        (vm, _), (sv, _), (vp, _), (tm, _), (tp, _) = scores(V0 - dl, V0, V0 + dl, T - dl, T + dl)
+        took = sv < best
+        T, best = _accept(T, best, V0, sv)
+        fm, fp = np.where(took, vm, tm), np.where(took, vp, tp)
+        Tr = np.full((k, m), np.nan)  # the latest closer but infeasible proposal
+        for last in (False, True):
+            step, ok = newton(fm, best, fp, (best < INF) & (fm < INF) & (fp < INF))
+            P = T + step
+            if not last:
+                (pm, _), (ps, pd), (pp, _) = scores(P - dl, P, P + dl)
+            else:
+                ((ps, pd),) = scores(P)
+            Tr = np.where(ok & (ps >= INF) & (pd < best), P, Tr)
+            took = ps < best
+            T, best = _accept(T, best, P, ps)
+            if not last:  # derivatives at the point kept (none needed where P was not)
+                fm, fp = np.where(took, pm, fm), np.where(took, pp, fp)
+        # A: where the closest sample is not the best one (it violates a constraint),
+        # two Newton steps on the distance alone from it, on the compressed pairs.
+        jA = np.argmin(D, axis=2)
+        rows, pts = np.nonzero((jA != j) & np.isfinite(take(D, jA)))
+        if rows.size:
+            Xc, txc, tyc, stc = X[rows], tx[rows, pts, None], ty[rows, pts, None], stance[pts, None]
+
+            def at(Tc):
+                return score_of(*self._position_state(Xc, Tc), txc, tyc, stc)
+
+            TA = self._crank_grid[jA[rows, pts]][:, None]
+            for _ in range(2):
+                dA3 = at(TA + np.array([-dl, 0.0, dl]))[1]
+                stepA, _ = newton(dA3[:, :1], dA3[:, 1:2], dA3[:, 2:],
+                                  np.ones((rows.size, 1), dtype=bool))
+                TA = TA + stepA
+            sA, dA = (a[:, 0] for a in at(TA))
+            TA = TA[:, 0]
+            gap = TA - T[rows, pts]
+            gap -= TWO_PI * np.round(gap / TWO_PI)
+            b0 = best[rows, pts]
+            near = (sA >= INF) & (dA < b0) & (np.abs(gap) <= 2.0 * h) & np.isnan(Tr[rows, pts])
+            Tr[rows[near], pts[near]] = (T[rows, pts] + gap)[near]
+            s_full = np.full((k, m), np.inf)
+            s_full[rows, pts] = sA
+            t_full = T.copy()
+            t_full[rows, pts] = TA
+            T, best = _accept(T, best, t_full, s_full)
+        # 3. Edges of the infeasible bands where the distance falls into the band (per
+        # point the most promising on each side of a band, gathered from this design's
+        # few band edges), and the proposals of 2. that ended infeasible but closer: a
+        # constrained optimum lies on such an edge.  Those with an end closer than the
+        # best so far are sectioned on one compressed list, keeping the feasible end.
+        groups = []
+        for shift in (1, -1):  # the infeasible neighbour is sample j − shift
+            cands = []
+            for fz in (f_any, f_stance):
+                E = fz & ~np.roll(fz, shift, axis=1)
+                ne = int(E.sum(axis=1).max(initial=0))
+                if ne == 0:
+                    cands.append((np.full((k, m), np.inf), np.zeros((k, m), dtype=int)))
+                    continue
+                idx = np.argsort(~E, axis=1, kind="stable")[:, :ne]  # (k, ne)
+                valid = np.take_along_axis(E, idx, axis=1)
+
+                def d2(jj):
+                    x_ = np.take_along_axis(ex, jj, axis=1)[:, None, :] - tx[:, :, None]
+                    y_ = np.take_along_axis(ey, jj, axis=1)[:, None, :] - ty[:, :, None]
+                    out = x_ * x_ + y_ * y_
+                    return np.where(np.isfinite(out), out, np.inf)  # (k, m, ne)
+
+                d0, dn, do = d2(idx), d2((idx - shift) % M), d2((idx + shift) % M)
+                # a neighbour that does not assemble: falling towards it from the other
+                # side (extrapolated linearly to estimate the distance at the edge)
+                fin = np.isfinite(dn)
+                falls = np.where(fin, dn < d0, do > d0)
+                est = np.where(fin, np.minimum(dn, d0), 2.0 * d0 - do)
+                Vb = np.where(valid[:, None, :] & falls, est, np.inf)
+                c = np.argmin(Vb, axis=2)
+                cands.append((take(Vb, c), np.take_along_axis(idx, c, axis=1)))
+            Ve = np.where(stance, cands[1][0], cands[0][0])
+            g0 = self._crank_grid[np.where(stance, cands[1][1], cands[0][1])]
+            groups.append((Ve < best, g0, g0 - shift * h))
+        groups.append((np.isfinite(Tr) & (best < INF), T, Tr))
+        sel = [np.nonzero(use) for use, _, _ in groups]
+        sizes = [r.size for r, _ in sel]
+        if sum(sizes):
+            rows = np.concatenate([r for r, _ in sel])
+            pts = np.concatenate([q for _, q in sel])
+            lo = np.concatenate([g[1][r, q] for g, (r, q) in zip(groups, sel, strict=True)])
+            hi = np.concatenate([g[2][r, q] for g, (r, q) in zip(groups, sel, strict=True)])
+            Xc, txc, tyc, stc = X[rows], tx[rows, pts, None], ty[rows, pts, None], stance[pts, None]
+            frac = np.arange(1, _EDGE_SECTIONS_POINTS + 1) / (_EDGE_SECTIONS_POINTS + 1.0)
+            for _ in range(_EDGE_SECTIONS):
+                Pc = lo[:, None] + (hi - lo)[:, None] * frac  # (n_c, points)
+                okc = score_of(*self._position_state(Xc, Pc), txc, tyc, stc)[0] < INF
+                first = np.where(okc.all(axis=1), okc.shape[1], np.argmin(okc, axis=1))
+                lo_new = np.where(first > 0, np.take_along_axis(
+                    Pc, np.maximum(first - 1, 0)[:, None], axis=1)[:, 0], lo)
+                hi = np.where(first < okc.shape[1], np.take_along_axis(
+                    Pc, np.minimum(first, okc.shape[1] - 1)[:, None], axis=1)[:, 0], hi)
+                lo = lo_new
+            s_lo = score_of(*self._position_state(Xc, lo[:, None]), txc, tyc, stc)[0][:, 0]
+            start = 0
+            for n_g in sizes:
+                r, q = rows[start : start + n_g], pts[start : start + n_g]
+                s_full = np.full((k, m), np.inf)
+                s_full[r, q] = s_lo[start : start + n_g]
+                t_full = T.copy()
+                t_full[r, q] = lo[start : start + n_g]
+                T, best = _accept(T, best, t_full, s_full)
+                start += n_g
+        return np.mod(T, TWO_PI)
 
     def _design_constraints(self, X: NDArray[np.float64], g: NDArray) -> None:
         """Per-design constraint columns (Grashof, transmission, triangles), whole batch."""
@@ -460,9 +764,7 @@ class BipedProblem(Problem):
     def split(self, x: ArrayLike) -> dict[str, Any]:
         """A design vector split into ``lengths`` (14,), ``theta1``, ``theta5``,
         ``x_ini`` and ``theta2`` (n,)."""
-        x = np.asarray(x, dtype=float).reshape(-1)
-        if x.shape[0] != self.dim:
-            raise DesignError(f"{self.name}: a design has {self.dim} variables, got {x.shape[0]}")
+        x = self.full_design(np.asarray(x, dtype=float).reshape(-1))
         return {
             "lengths": x[:14],
             "theta1": float(x[14]),
@@ -485,7 +787,7 @@ class BipedProblem(Problem):
         (ddof = 1) and max of the distances |E_k − Ē_k| [m]; NaN where a position
         does not assemble.  Also ``n_unassembled`` (positions where the foot is
         undefined) and ``J_assembled`` (J over the assembled positions only)."""
-        X = np.atleast_2d(np.asarray(X, dtype=float))
+        X = self.full_design(np.atleast_2d(np.asarray(X, dtype=float)))
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
             core = eightbar_core(X[:, :14], X[:, 14], X[:, 15], X[:, 17:], self.branch_signs)
             d = np.abs(core.E - self.targets(X[:, 16]))
@@ -591,6 +893,11 @@ class BipedProblem(Problem):
             ],
             "stance_k": list(self.stance_k),
             "branch_signs": self.branch_signs.as_dict(),
+            "cranks": self.cranks,
+            # the paper's 37 variables (with cranks="solved": θ2^k as solved)
+            "full_design": {
+                k: float(v) for k, v in zip(self.full_variables, self.full_design(x), strict=True)
+            },
         }
 
     @staticmethod
@@ -616,6 +923,15 @@ class BipedProblem(Problem):
             "links": [list(lk) for lk in links if all(j in joints for j in lk)],
             "ternary": [list(t) for t in ternary if all(j in joints for j in t)],
         }
+
+
+def _accept(
+    T: NDArray[np.float64], best: NDArray[np.float64], T_new: NDArray[np.float64],
+    s_new: NDArray[np.float64],
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Keep ``T_new`` where its score is strictly lower."""
+    better = s_new < best
+    return np.where(better, T_new, T), np.where(better, s_new, best)
 
 
 # --------------------------------------------------------------- validation
@@ -722,6 +1038,8 @@ def verify_published(problem: BipedProblem | None = None) -> dict[str, Any]:
         per unit, bounds, and notes; ``summary``; ``notes``.
     """
     problem = BipedProblem() if problem is None else problem
+    if problem.cranks == "solved":  # the published designs are 37-vectors
+        problem = BipedProblem(**{**problem.settings(), "cranks": "variables"})
     if problem.n_positions != 20 or problem.n_stance != 13:
         raise ValueError(
             "verify_published needs the paper's trajectory (n_stance = 13, n_swing = 7), got "
