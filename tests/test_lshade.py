@@ -367,3 +367,76 @@ def test_refine_run_starts_from_the_runs_bests() -> None:
     assert all(r.f <= run["best_f"] for run in runs if run["feasible"])
     with pytest.raises(ValueError, match="refine_share"):
         LShade(refine_share=0.95)
+
+
+# ------------------------------------------------------------ stratified restarts
+class TwoWells:
+    """A broad shallow well (f = 0.05 at x0 = 5.0) and a narrow deep one (f = 0 at
+    x0 = 1.2, x1 = 1, x2 = −1, defined for |x0 − 1.2| < 0.2 only) along a periodic
+    configuration variable x0 in [0, 2π]; ``strata`` (None: no attribute)
+    declares x0 a configuration variable."""
+
+    def __init__(self, strata: tuple[int, ...] | None) -> None:
+        self.lower = np.array([0.0, -2.0, -2.0])
+        self.upper = np.array([2 * np.pi, 2.0, 2.0])
+        self.periodic = np.array([True, False, False])
+        if strata is not None:
+            self.strata = strata
+        self.seen: list[np.ndarray] = []
+
+    def evaluate(self, X: np.ndarray) -> Evaluation:
+        X = np.atleast_2d(X)
+        self.seen.append(X.copy())
+        d0 = np.angle(np.exp(1j * (X[:, 0] - 5.0)))
+        d1 = np.angle(np.exp(1j * (X[:, 0] - 1.2)))
+        r2 = X[:, 1] ** 2 + X[:, 2] ** 2
+        broad = 0.05 + 0.02 * d0**2 + 0.1 * r2
+        deep = 0.5 * (d1**2 + (X[:, 1] - 1.0) ** 2 + (X[:, 2] + 1.0) ** 2)
+        deep = np.where(np.abs(d1) < 0.2, deep, np.inf)  # only inside a narrow band
+        f = np.minimum(broad, deep)
+        g = (X[:, 1] + X[:, 2] - 3.0)[:, None]  # inactive everywhere that matters
+        return Evaluation(f, g, np.zeros(1, dtype=bool))
+
+
+def test_stratified_runs_are_confined_to_their_sectors_then_refined() -> None:
+    p = TwoWells(strata=(0,))
+    r = LShade(max_evaluations=20_000, sectors=4).minimize(p, seed=1)
+    runs = r.extra["runs"]
+    assert r.extra["stratified_runs"] == 4 and r.extra["refine_share"] == 0.2
+    assert [run["sector"] for run in runs[:4]] == [
+        [0, a, b] for a, b in zip(np.linspace(0, 2 * np.pi, 5)[:-1],
+                                  np.linspace(0, 2 * np.pi, 5)[1:], strict=True)]
+    assert runs[-1]["refine"] and runs[-1]["sector"] is None
+    # every design a sector run evaluated lies in its sector
+    seen = np.vstack(p.seen)
+    n = np.cumsum([run["nfev"] for run in runs[:4]])
+    for k, run in enumerate(runs[:4]):
+        rows = seen[(n[k - 1] if k else 0) : n[k]]
+        assert np.all((rows[:, 0] >= run["sector"][1]) & (rows[:, 0] <= run["sector"][2]))
+    assert r.feasible and r.f < 1e-8 and abs(r.x[0] - 1.2) < 1e-4
+
+
+def test_stratification_finds_the_narrow_well_unstratified_runs_miss() -> None:
+    def runs(strata: tuple[int, ...] | None) -> np.ndarray:
+        return np.array([LShade(max_evaluations=20_000).minimize(TwoWells(strata), seed=s).f
+                         for s in range(8)])
+
+    strat, plain = runs((0,)), runs(None)
+    assert np.all(strat < 1e-8)
+    assert np.count_nonzero(plain < 1e-8) <= 4  # measured: 2 of 8 find the narrow well
+
+
+def test_no_strata_or_one_sector_is_the_plain_run() -> None:
+    a = LShade(max_evaluations=3000).minimize(TwoWells(None), seed=4)
+    b = LShade(max_evaluations=3000, sectors=1).minimize(TwoWells((0,)), seed=4)
+    c = LShade(max_evaluations=3000, refine_share=0.0).minimize(TwoWells(None), seed=4)
+    assert np.array_equal(a.x, b.x) and np.array_equal(a.x, c.x) and a.nfev == b.nfev
+    assert a.extra["stratified_runs"] == 0 and a.extra["refine_share"] == 0.0
+
+
+def test_bad_strata_or_sectors_raise() -> None:
+    for bad in ((3,), (0, 0), ("x",)):
+        with pytest.raises(ValueError, match="strata"):
+            LShade(max_evaluations=500).minimize(TwoWells(bad), seed=0)
+    with pytest.raises(ValueError, match="sectors"):
+        LShade(sectors=0)

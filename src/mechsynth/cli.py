@@ -323,7 +323,7 @@ def _title(data: dict[str, Any]) -> str:
         bits.append(f"seed {data['seed']}")
     bits.append(f"objective {data['objective']:.4g}" if data.get("objective") is not None
                 else "objective —")
-    if "rms" in m:
+    if m.get("rms") is not None:  # null when the design's RMS is not finite
         bits.append(f"RMS {m['rms']:.4g} {data.get('length_unit', '')}")
     bits.append("feasible" if data.get("feasible") else "NOT feasible")
     return ", ".join(bits)
@@ -418,6 +418,61 @@ def export_cmd(result_file: str, dxf_path: str) -> None:
         raise UserError(f"{result_file}: not a mechsynth result (no 'report' object)")
     layers = write_dxf(data["report"], dxf_path, unit=data.get("length_unit", "mm"))
     click.echo(f"wrote {dxf_path} (layers: {', '.join(layers)})")
+
+
+@cli.command("animate")
+@click.argument("result_file", metavar="RESULT.json")
+@click.option("--out", type=click.Path(dir_okay=False),
+              help="GIF to write (default: RESULT.gif beside RESULT.json).")
+@click.option("--frames", "n_frames", type=click.IntRange(2, 3600), default=120,
+              show_default=True, help="Frames over one crank turn.")
+@click.option("--fps", type=click.IntRange(1, 100), default=30, show_default=True,
+              help="Frames per second.")
+def animate_cmd(result_file: str, out: str | None, n_frames: int, fps: int) -> None:
+    """Animate a result's mechanism through one crank turn (a GIF).
+
+    RESULT.json is a result.json or an `evaluate --json` output: the problem is
+    rebuilt from its `problem` and `problem_settings`, the design from `design`.
+    """
+    try:
+        data = json.loads(Path(result_file).read_text())
+    except OSError as e:
+        raise UserError(f"{result_file}: cannot read ({e.strerror})") from None
+    except json.JSONDecodeError as e:
+        raise UserError(f"{result_file}: not valid JSON (line {e.lineno}: {e.msg})") from None
+    if not isinstance(data, dict) or not isinstance(data.get("problem"), str) \
+            or not isinstance(data.get("design"), dict):
+        raise UserError(f"{result_file}: not a mechsynth result (no 'problem' and 'design')")
+    name = data["problem"]
+    if name not in PROBLEMS:
+        raise UserError(f"{result_file}: unknown problem '{name}'; known problems: "
+                        f"{', '.join(sorted(PROBLEMS))}")
+    settings = data.get("problem_settings") or {}
+    if not isinstance(settings, dict):
+        raise UserError(f"{result_file}: 'problem_settings' must be an object")
+    try:
+        problem = build_problem(name, **settings)
+    except UserError as e:
+        raise UserError(f"{result_file}: {e}") from None
+    x = problem.design_vector(load_design_file(result_file, problem), where=result_file)
+    gif = Path(out) if out else Path(result_file).with_suffix(".gif")
+    if not gif.parent.is_dir():
+        raise UserError(f"{gif}: folder {gif.parent} does not exist")
+    from .report.animate import animate
+
+    cycle = problem.cycle(x, n_frames=n_frames)
+    report = data.get("report") if isinstance(data.get("report"), dict) else {}
+    points = report.get("points") if isinstance(report.get("points"), dict) else {}
+    targets = points.get("targets") if isinstance(points.get("targets"), list) else None
+    try:
+        title = _title(data)
+    except (TypeError, ValueError, KeyError):  # a hand-edited result: keep going untitled
+        title = name
+    animate(cycle, gif, fps=fps, title=title, targets=targets)
+    names = set().union(*(f["joints"] for f in cycle["frames"]))
+    missing = sum(1 for f in cycle["frames"] if len(f["joints"]) < len(names))
+    click.echo(f"wrote {gif} ({n_frames} frames, {fps} fps"
+               + (f"; {missing} frames not assembled)" if missing else ")"))
 
 
 def _register_optional() -> None:

@@ -76,6 +76,23 @@ a short run is worked out by a longer one (on the biped a J = 1.98e-5 design of
 a 1e5-evaluation run went to 9.1e-6 in a 5e5-evaluation run seeded with it).
 The best over all runs is kept.
 
+Stratified restarts.  A problem may declare an optional tuple ``strata`` of
+variable indices (read with ``getattr``, like ``periodic``): configuration
+variables whose ranges hold qualitatively different designs (on the biped the
+direction θ1 of the first four-bar's ground link).  With ``sectors = n >= 2``
+each such variable's range is cut into ``n`` equal sectors and the search
+budget starts with one run per (variable, sector), that variable confined to
+its sector (and not periodic there), the others free; then come the
+``restarts`` unconfined runs and the refine run in the whole box, seeded with
+every run's best (``refine_share`` defaults to :data:`SECTOR_REFINE_SHARE`
+here), so that a sector's artificial bounds never hold the answer.  A run's
+population size follows its own budget as usual.  Why: a population from the
+whole box settles in the basin it reaches first; on the biped with its crank
+angles solved (17 variables, 4e5 evaluations) the deep basin (J ≈ 1e-7 …
+2e-5, θ1 ≈ 3.5) was reached by 2 of 6 unstratified runs (``pop_rate`` 40)
+and by 6 of 6 runs confined to θ1 ∈ [π, 3π/2] at 8e4 evaluations, while runs
+confined to [3π/2, 2π] all ended in the broad basin (J ≈ 1.0e-4).
+
 Polish.  With ``polish=True`` the last ``polish_share`` of the budget goes to
 :func:`~mechsynth.algorithms.polish.polish` (SLSQP) from the best point; the
 polished point is kept only if it is strictly better under the rule, so it is
@@ -120,6 +137,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import itertools
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -133,7 +151,7 @@ from .base import Algorithm, Callback, OptimizeResult, OptProblem, Termination, 
 from .polish import POLISH_METHODS, PolishResult, polish
 from .selection import RULES, EpsilonRule, Rule, get_rule
 
-__all__ = ["DEFAULT_EVALS_PER_VARIABLE", "EPSILON_DEFAULTS", "LShade"]
+__all__ = ["DEFAULT_EVALS_PER_VARIABLE", "EPSILON_DEFAULTS", "SECTOR_REFINE_SHARE", "LShade"]
 
 VARIANTS = ("jso", "lshade")
 
@@ -143,6 +161,8 @@ DEFAULT_EVALS_PER_VARIABLE = 50_000
 #: ε-rule settings that differ from :class:`~mechsynth.algorithms.selection.EpsilonRule`'s
 #: own defaults when the rule is chosen by name (explicit rule_options override them).
 EPSILON_DEFAULTS: dict[str, float] = {"tc": 0.9}
+#: refine share of stratified runs when ``refine_share`` is not given (see "Stratified restarts")
+SECTOR_REFINE_SHARE = 0.2
 
 _REASONS = {
     "budget": "search budget spent",
@@ -218,6 +238,21 @@ def _periodic_mask(
     return per if per.any() else None
 
 
+def _strata(problem: OptProblem, dim: int) -> tuple[int, ...]:
+    """The problem's optional ``strata`` (configuration-variable indices), validated."""
+    st = getattr(problem, "strata", None)
+    if st is None:
+        return ()
+    try:
+        out = tuple(int(i) for i in st)
+    except (TypeError, ValueError):
+        raise ValueError(f"lshade: problem.strata must be variable indices, got {st!r}") from None
+    if any(i < 0 or i >= dim for i in out) or len(set(out)) != len(out):
+        raise ValueError(f"lshade: problem.strata must be distinct indices in [0, {dim}), "
+                         f"got {st!r}")
+    return out
+
+
 def _wrap_diff(D: NDArray[np.float64], per: NDArray[np.bool_], period: NDArray) -> None:
     """In place: periodic columns of a difference ``D`` to the shortest signed arc."""
     Dp = D[:, per]
@@ -272,10 +307,12 @@ class _RunInfo:
     memory_f: list[float] = field(default_factory=list)
     memory_cr: list[float] = field(default_factory=list)
     refine: bool = False
+    sector: list[float] | None = None  # [variable index, low, high] of a stratified run
 
     def as_dict(self) -> dict[str, Any]:
         return {
             "refine": self.refine,
+            "sector": self.sector,
             "nfev": self.nfev,
             "generations": self.generations,
             "reason": self.reason,
@@ -329,10 +366,18 @@ class LShade(Algorithm):
         Extra independent runs, the main budget split evenly.
     restart_stagnation : int, optional
         Restart a run after this many generations without improvement.
-    refine_share : float
+    refine_share : float, optional
         Share of the search budget (evaluations, or time) given to a last run
         whose initial population holds the best individual of every earlier
-        run (the rest random); 0 (default) for none.  See "Restarts".
+        run (the rest random); 0 for none.  Default :data:`SECTOR_REFINE_SHARE`
+        when the runs are stratified (see ``sectors``), else 0.  See "Restarts".
+    sectors : int
+        Stratified restarts: when the problem declares ``strata`` (indices of
+        configuration variables), each of them is cut into this many equal
+        sectors and every (variable, sector) gets one run confined to it
+        before the ``restarts`` unconfined ones and the refine run (in the
+        whole box).  1 turns it off; problems without ``strata`` are
+        unaffected.  See "Stratified restarts".
     polish : bool
         Polish the best point with SLSQP at the end.
     polish_share : float
@@ -369,7 +414,8 @@ class LShade(Algorithm):
         p_best: float | None = None,
         restarts: int = 0,
         restart_stagnation: int | None = None,
-        refine_share: float = 0.0,
+        refine_share: float | None = None,
+        sectors: int = 4,
         polish: bool = True,
         polish_share: float = 0.1,
         polish_method: Literal["SLSQP", "trust-constr"] = "SLSQP",
@@ -417,7 +463,8 @@ class LShade(Algorithm):
         _check_float("p_best", p_best, 0.0, 1.0, lo_open=True, allow_none=True)
         _check_int("restarts", restarts, 0)
         _check_int("restart_stagnation", restart_stagnation, 1, allow_none=True)
-        _check_float("refine_share", refine_share, 0.0, 0.9)
+        _check_float("refine_share", refine_share, 0.0, 0.9, allow_none=True)
+        _check_int("sectors", sectors, 1)
         if not isinstance(polish, bool):
             raise ValueError(f"lshade: polish must be True or False, got {polish!r}")
         _check_float("polish_share", polish_share, 0.0, 0.9)
@@ -447,7 +494,8 @@ class LShade(Algorithm):
         self.p_best = float(p_best if p_best is not None else (0.25 if jso else 0.11))
         self.restarts = int(restarts)
         self.restart_stagnation = restart_stagnation
-        self.refine_share = float(refine_share)
+        self.refine_share = None if refine_share is None else float(refine_share)
+        self.sectors = int(sectors)
         self.polish = polish
         self.polish_share = float(polish_share)
         self.polish_method = polish_method
@@ -479,6 +527,7 @@ class LShade(Algorithm):
             "restarts": self.restarts,
             "restart_stagnation": self.restart_stagnation,
             "refine_share": self.refine_share,
+            "sectors": self.sectors,
             "polish": self.polish,
             "polish_share": self.polish_share,
             "polish_method": self.polish_method,
@@ -535,11 +584,26 @@ class LShade(Algorithm):
         share = self.polish_share if self.polish else 0.0
         main_evals = None if total is None else total - round(share * total)
         main_time = None if self.max_time is None else self.max_time * (1.0 - share)
+        # stratified runs: one per (configuration variable, sector), confined to it
+        boxes: list[tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]] = []
+        if self.sectors >= 2:
+            for v in _strata(problem, dim):
+                if not hi[v] > lo[v]:
+                    continue
+                edges = np.linspace(lo[v], hi[v], self.sectors + 1)
+                for a, b in itertools.pairwise(edges):
+                    blo, bhi = lo.copy(), hi.copy()
+                    blo[v], bhi[v] = a, b
+                    fixed = np.zeros(dim, dtype=bool)
+                    fixed[v] = True
+                    boxes.append((blo, bhi, fixed))
         # the search budget: independent runs, then (refine_share) one run seeded with their bests
         rshare = self.refine_share
+        if rshare is None:
+            rshare = SECTOR_REFINE_SHARE if boxes else 0.0
         explore_evals = None if main_evals is None else main_evals - round(rshare * main_evals)
         explore_time = None if main_time is None else main_time * (1.0 - rshare)
-        runs_planned = self.restarts + 1
+        runs_planned = self.restarts + 1 + max(len(boxes) - 1, 0)
         if explore_evals is not None and explore_evals // runs_planned < 2 * self.min_pop_size:
             raise ValueError(
                 f"lshade: a budget of {total} evaluations leaves {main_evals} for the search "
@@ -573,9 +637,14 @@ class LShade(Algorithm):
                 run_time = max(explore_time - tracker.elapsed(), 0.0) / runs_left
             rule = self._new_rule()
             info = _RunInfo()
+            r = len(runs)
+            rlo, rhi, rfixed = boxes[r] if r < len(boxes) else (lo, hi, None)
+            if rfixed is not None:
+                v = int(np.flatnonzero(rfixed)[0])
+                info.sector = [v, float(rlo[v]), float(rhi[v])]
             X, ev, run_best = self._run(
-                problem, lo, hi, rng, tracker, rule, best, run_evals, run_time, time_driven, info,
-                init if not runs else None,
+                problem, rlo, rhi, rng, tracker, rule, best, run_evals, run_time, time_driven,
+                info, init if not runs else None, rfixed,
             )
             runs.append(info)
             last_pop = (X, ev)
@@ -681,6 +750,8 @@ class LShade(Algorithm):
                 "runs": [r.as_dict() for r in runs],
                 "polish": polish_info,
                 "refine": refine_info,
+                "refine_share": rshare,
+                "stratified_runs": len(boxes),
                 "time_driven": time_driven,
                 "budget": total,
             },
@@ -728,6 +799,7 @@ class LShade(Algorithm):
         time_driven: bool,
         info: _RunInfo,
         init: NDArray[np.float64] | None = None,
+        confined: NDArray[np.bool_] | None = None,
     ) -> tuple[NDArray[np.float64], Evaluation, _Best]:
         dim = lo.size
         jso = self.variant == "jso"
@@ -741,6 +813,9 @@ class LShade(Algorithm):
         t0 = time.perf_counter()
         is_eps = isinstance(rule, EpsilonRule)
         per = _periodic_mask(problem, lo, hi)
+        if per is not None and confined is not None:  # a sector is not periodic
+            per = per & ~confined
+            per = per if per.any() else None
         if per is not None:
             period = (hi - lo)[per]
             lop = lo[per]

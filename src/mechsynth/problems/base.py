@@ -90,6 +90,18 @@ class Problem(ABC):
     #: ``x + 2π`` are the same design (tested per problem).
     periodic_angles: ClassVar[bool] = False
 
+    #: names of configuration variables: ranges that hold qualitatively different
+    #: designs, over which an optimiser may stratify its restarts (see
+    #: :mod:`mechsynth.algorithms.lshade`, "Stratified restarts").
+    strata_variables: ClassVar[tuple[str, ...]] = ()
+
+    @property
+    def strata(self) -> tuple[int, ...] | None:
+        """Indices of :attr:`strata_variables` present in this instance, or None."""
+        idx = tuple(self.variables.index(v) for v in self.strata_variables
+                    if v in self.variables)
+        return idx or None
+
     @property
     def periodic(self) -> NDArray[np.bool_] | None:
         """Mask of the variables that are periodic over their bounds, or None.

@@ -175,6 +175,10 @@ class BipedProblem(Problem):
     """
 
     periodic_angles = True  # every theta* enters only through cos/sin (tests)
+    #: θ1, the direction of the first four-bar's ground link O→O4, sets on which side
+    #: of the crank shaft the linkage is built: the deep basin (J ≈ 1e-7, θ1 ≈ 3.5)
+    #: and the broad one (J ≈ 1e-4, θ1 ≈ 5.8) lie in different quarters of it.
+    strata_variables = ("theta1",)
 
     name = "biped"
     length_unit = "m"
@@ -922,6 +926,70 @@ class BipedProblem(Problem):
             "joints": joints,
             "links": [list(lk) for lk in links if all(j in joints for j in lk)],
             "ternary": [list(t) for t in ternary if all(j in joints for j in t)],
+        }
+
+    def cycle(self, x: ArrayLike, n_frames: int = 120) -> dict[str, Any]:
+        """One design over a full crank turn, frame by frame (JSON-able, for animation).
+
+        The turn starts at θ2^n (the paper's first stance point, ``x_ini``) and
+        runs in the direction in which the design's crank angles θ2^n, θ2^1 …
+        θ2^(n−1) travel least, so the foot passes the targets in order.  All
+        frames come from one vectorised :meth:`pose` call (with
+        ``cranks="solved"`` the crank angles are solved first, as in
+        :meth:`full_design`); each frame is drawn like the ``poses`` of
+        :meth:`describe`.
+
+        Parameters
+        ----------
+        x : array_like
+            One design vector (:attr:`variables`: 37 entries, or 17 with
+            ``cranks="solved"``).
+        n_frames : int
+            Crank positions, evenly spaced over one turn; the end of the turn
+            (equal to its start) is not repeated, so the frames loop seamlessly.
+
+        Returns
+        -------
+        dict
+            ``angles``: the crank angles θ2 of the frames (rad, in [0, 2π));
+            ``frames``: per angle ``joints`` (``{name: [x, y]}``; joints that do
+            not assemble at that angle are left out), ``links`` and ``ternary``
+            (among the joints present) and ``point``: the foot E, or None where
+            it does not assemble; ``unit``: :attr:`length_unit`.
+
+        Raises
+        ------
+        ValueError
+            If ``n_frames`` is not an integer >= 1 or ``x`` has the wrong size
+            (:class:`~mechsynth.problems.base.DesignError`).
+        """
+        if isinstance(n_frames, bool) or not isinstance(n_frames, int | np.integer) or (
+            n_frames < 1
+        ):
+            raise ValueError(f"biped: n_frames must be an integer >= 1, got {n_frames!r}")
+        x = np.asarray(x, dtype=float).reshape(-1)
+        th = self.full_design(x)[17:]
+        order = np.concatenate([th[-1:], th[:-1], th[-1:]])  # θ2^n, θ2^1 … θ2^(n−1), θ2^n
+        d = np.diff(order)
+        direction = 1.0 if np.mod(d, TWO_PI).sum() <= np.mod(-d, TWO_PI).sum() else -1.0
+        angles = np.mod(th[-1] + direction * TWO_PI * np.arange(int(n_frames)) / n_frames, TWO_PI)
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            pose = self.pose(x, theta2=angles)
+            frames = []
+            for i in range(angles.size):
+                dr = self._pose_drawing(pose, i)
+                frames.append(
+                    {
+                        "joints": dr["joints"],
+                        "links": dr["links"],
+                        "ternary": dr["ternary"],
+                        "point": dr["joints"].get("E"),
+                    }
+                )
+        return {
+            "angles": [float(a) for a in angles],
+            "frames": frames,
+            "unit": self.length_unit,
         }
 
 

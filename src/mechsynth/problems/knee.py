@@ -1024,6 +1024,93 @@ class KneeProblem(Problem):
             "design": self.design_dict(x),
         }
 
+    def cycle(self, x: ArrayLike, n_frames: int = 120) -> dict[str, Any]:
+        """One design over a full crank turn, frame by frame (JSON-able, for animation).
+
+        The turn starts at θ2^1 and runs in the stroke's direction of rotation
+        (:func:`stroke_increments`), so the ICR passes the targets in order.  All
+        frames come from one vectorised position analysis; the drawing of each
+        frame is the one of the ``poses`` of :meth:`describe`.
+
+        Parameters
+        ----------
+        x : array_like
+            One design vector (:attr:`variables`).
+        n_frames : int
+            Crank positions, evenly spaced over one turn; the end of the turn
+            (equal to its start) is not repeated, so the frames loop seamlessly.
+
+        Returns
+        -------
+        dict
+            ``angles``: the crank angles θ2 of the frames (rad, in [0, 2π));
+            ``frames``: per angle ``joints`` (``{name: [x, y]}``; joints that do
+            not assemble at that angle are left out), ``links`` and ``ternary``
+            (among the joints present) and ``point``: the ICR of the lower
+            four-bar, or None where it is not finite (not assembled, or crank
+            parallel to rocker); ``unit``: :attr:`length_unit`.
+
+        Raises
+        ------
+        ValueError
+            If ``n_frames`` is not an integer >= 1 or ``x`` has the wrong size
+            (:class:`~mechsynth.problems.base.DesignError`).
+        """
+        from .base import DesignError
+
+        if isinstance(n_frames, bool) or not isinstance(n_frames, int | np.integer) or (
+            n_frames < 1
+        ):
+            raise ValueError(f"knee: n_frames must be an integer >= 1, got {n_frames!r}")
+        x = np.asarray(x, dtype=float).reshape(-1)
+        if x.size != self.dim:
+            raise DesignError(f"{self.name}: a design has {self.dim} variables, got {x.size}")
+        th2 = x[self._th2]
+        direction = int(stroke_increments(th2)[1])
+        angles = np.mod(th2[0] + direction * TWO_PI * np.arange(int(n_frames)) / n_frames, TWO_PI)
+        frames: list[dict[str, Any]] = []
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            if self.fourbar:
+                r1, r2, r3, r4, x0, y0, theta1 = (float(v) for v in x[:7])
+                lower = fourbar_pose(r1, r2, r3, r4, theta1, angles, self.sigma, x0, y0)
+                P = icr(lower)[0]
+                pts = {"A": lower.A, "B": lower.B, "C": lower.C, "D": lower.D}
+                links = [["A", "D"], ["A", "B"], ["B", "C"], ["D", "C"]]
+                for j in range(angles.size):
+                    joints = {
+                        k: [float(v[j].real), float(v[j].imag)]
+                        for k, v in pts.items()
+                        if np.isfinite(v[j])
+                    }
+                    frames.append(
+                        {
+                            "joints": joints,
+                            "links": [lk for lk in links if all(q in joints for q in lk)],
+                            "ternary": [],
+                            "point": [float(P[j].real), float(P[j].imag)]
+                            if np.isfinite(P[j])
+                            else None,
+                        }
+                    )
+            else:
+                links_s = Watt1Links(*(float(v) for v in x[:13]))
+                pose = watt1_pose(links_s, angles, self.sigma, self.tau)
+                for j in range(angles.size):
+                    d = self._pose_dict(pose, j)
+                    frames.append(
+                        {
+                            "joints": d["joints"],
+                            "links": d["links"],
+                            "ternary": d["ternary"],
+                            "point": d["icr"],
+                        }
+                    )
+        return {
+            "angles": [float(a) for a in angles],
+            "frames": frames,
+            "unit": self.length_unit,
+        }
+
 
 # ---------------------------------------------------------------- verification
 def _closest_icr(

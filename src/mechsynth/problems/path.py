@@ -762,6 +762,79 @@ class FourBarPathProblem(Problem):
             },
         }
 
+    def cycle(self, x: ArrayLike, n_frames: int = 120) -> dict[str, Any]:
+        """One design over a full crank turn, frame by frame (JSON-able, for animation).
+
+        The turn starts at the first target's crank angle θ2_1 and runs in the
+        design's direction of rotation, so the coupler point passes the targets
+        in order (an open path's motion covers only part of this turn).  All
+        frames come from one vectorised :meth:`pose` call; each frame is drawn
+        like the ``poses`` of :meth:`describe` (ground A–D, crank A–B, coupler
+        B–C with the coupler point P as a ternary link, rocker C–D).
+
+        Parameters
+        ----------
+        x : array_like
+            One design vector (:attr:`variables`).
+        n_frames : int
+            Crank positions, evenly spaced over one turn; the end of the turn
+            (equal to its start) is not repeated, so the frames loop seamlessly.
+
+        Returns
+        -------
+        dict
+            ``angles``: the crank angles θ2 of the frames (rad, in [0, 2π));
+            ``frames``: per angle ``joints`` (``{name: [x, y]}``; joints that do
+            not assemble at that angle are left out), ``links`` and ``ternary``
+            (among the joints present) and ``point``: the coupler point P, or
+            None where it does not assemble; ``unit``: :attr:`length_unit`.
+
+        Raises
+        ------
+        ValueError
+            If ``n_frames`` is not an integer >= 1 or ``x`` has the wrong size
+            (:class:`~mechsynth.problems.base.DesignError`).
+        """
+        from .base import DesignError
+
+        if isinstance(n_frames, bool) or not isinstance(n_frames, int | np.integer) or (
+            n_frames < 1
+        ):
+            raise ValueError(f"path: n_frames must be an integer >= 1, got {n_frames!r}")
+        X = np.asarray(x, dtype=float).reshape(1, -1)
+        if X.shape[1] != self.dim:
+            raise DesignError(f"{self.name}: a design has {self.dim} variables, got {X.shape[1]}")
+        th = self.crank_angles(X)
+        direction = float(self._motion(X, th)[0][0, 0])
+        angles = np.mod(
+            th[0, 0] + direction * TWO_PI * np.arange(int(n_frames)) / n_frames, TWO_PI
+        )
+        links = [["A", "D"], ["A", "B"], ["B", "C"], ["C", "D"]]
+        ternary = [["B", "C", "P"]]
+        frames: list[dict[str, Any]] = []
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            pose, P = self.pose(X, angles[None, :])
+            pts = {"A": pose.A[0], "B": pose.B[0], "C": pose.C[0], "D": pose.D[0], "P": P[0]}
+            for j in range(angles.size):
+                joints = {
+                    k: [float(v[j].real), float(v[j].imag)]
+                    for k, v in pts.items()
+                    if np.isfinite(v[j])
+                }
+                frames.append(
+                    {
+                        "joints": joints,
+                        "links": [lk for lk in links if all(q in joints for q in lk)],
+                        "ternary": [t for t in ternary if all(q in joints for q in t)],
+                        "point": joints.get("P"),
+                    }
+                )
+        return {
+            "angles": [float(a) for a in angles],
+            "frames": frames,
+            "unit": self.length_unit,
+        }
+
 
 def _segments(z: NDArray[np.complex128], ok: NDArray[np.bool_]) -> list[list[list[float]]]:
     """Runs of consecutive ``ok`` samples as ``[[x, y], ...]`` lists (length >= 2)."""
