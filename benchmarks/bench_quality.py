@@ -11,7 +11,7 @@ of the goals)::
 Every run is what ``mechsynth run knee`` / ``mechsynth run biped`` does: the
 problem with the settings that command uses (:func:`mechsynth.presets.problem_defaults`:
 the biped's crank angles solved per point), ``lshade`` with the settings that
-command uses (:func:`mechsynth.presets.paper_settings`; a goal may fix the
+command uses (:func:`mechsynth.presets.algorithm_defaults`; a goal may fix the
 budget), through :func:`mechsynth.run.run`, seeds 0 … n−1.  The best design is
 re-evaluated with the problem's own ``evaluate``: "feasible" means every
 constraint met there; a biped design with solved crank angles is also
@@ -59,7 +59,7 @@ from typing import Any
 import numpy as np
 
 from mechsynth.algorithms import get_algorithm
-from mechsynth.presets import paper_settings, problem_defaults
+from mechsynth.presets import algorithm_defaults, problem_defaults
 from mechsynth.problems import get_problem
 from mechsynth.problems.base import Problem
 from mechsynth.run import run
@@ -140,7 +140,7 @@ def run_goal(goal: Goal, seeds: int, quick: bool, no_periodic: bool) -> dict[str
     problem = get_problem(goal.problem, **goal.problem_settings)
     if no_periodic:
         problem = without_periodic(problem)
-    asettings = {**paper_settings(goal.problem, "lshade", problem.dim),
+    asettings = {**algorithm_defaults(goal.problem, "lshade", problem.dim),
                  **goal.algorithm_settings}
     algorithm = get_algorithm("lshade", **asettings)
     if quick and "max_evaluations" not in asettings:

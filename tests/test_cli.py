@@ -174,3 +174,50 @@ def test_export_dxf_round_trip(tmp_path, capsys):
     bad.write_text("{}")
     rc, _, err = run_cli(capsys, "export", str(bad), "--dxf", str(dxf))
     assert rc == 2 and "not a mechsynth result" in err
+
+
+def test_biped_crank_form_follows_the_algorithm_unless_given(tmp_path, capsys):
+    """lshade solves the crank angles per point (17 variables); de/ga and --cranks
+    variables run the paper's 37-variable problem; the result.json says which."""
+    def settings(*args: str) -> dict:
+        out = tmp_path / "_".join(a.strip("-") for a in args)
+        assert run_cli(capsys, "run", "biped", *args, "--out", str(out), "--no-plot",
+                       "-q")[0] == 0
+        return json.loads((out / "result.json").read_text())
+
+    lsh = settings("--max-evals", "3000")
+    assert lsh["problem_settings"]["cranks"] == "solved" and len(lsh["design"]) == 17
+    assert len(lsh["report"]["full_design"]) == 37
+    assert lsh["algorithm_settings"]["max_evaluations"] == 3000
+    assert settings("-a", "de", "--generations", "3")["problem_settings"]["cranks"] == "variables"
+    var = settings("--max-evals", "3000", "--cranks", "variables")
+    assert var["problem_settings"]["cranks"] == "variables" and len(var["design"]) == 37
+    # the solved result re-evaluated by the paper's 37-variable problem: the same J
+    rc, stdout, _ = run_cli(capsys, "evaluate", "biped", "--design",
+                            str(tmp_path / "max-evals_3000" / "result.json"), "--json")
+    assert rc == 0
+    assert json.loads(stdout)["objective"] == pytest.approx(lsh["objective"], rel=1e-12)
+
+
+def test_presets_give_the_solved_biped_its_budget_unless_the_clock_is_asked_for():
+    from mechsynth.presets import BIPED_SOLVED_BUDGET, algorithm_defaults, problem_defaults
+
+    assert problem_defaults("biped", "lshade") == {"cranks": "solved"}
+    assert problem_defaults("biped", "de") == {"cranks": "variables"}
+    assert problem_defaults("knee", "lshade") == {}
+    assert algorithm_defaults("biped", "lshade", 17)["max_evaluations"] == BIPED_SOLVED_BUDGET
+    assert "max_evaluations" not in algorithm_defaults("biped", "lshade", 37)
+    assert algorithm_defaults("knee", "ga", 19)["nbits"]
+
+
+@pytest.mark.parametrize(
+    ("args", "needle"),
+    [
+        (("run", "knee", "--cranks", "solved"), "--cranks does not apply to problem 'knee'"),
+        (("run", "path", "--targets", "x.csv", "--cranks", "solved"), "do not apply to 'path'"),
+        (("run", "biped", "--cranks", "free"), "Invalid value for '--cranks'"),
+    ],
+)
+def test_bad_cranks_option(capsys, args, needle):
+    rc, _, err = run_cli(capsys, *args)
+    assert rc == 2 and needle in err and "Traceback" not in err

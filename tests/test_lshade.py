@@ -440,3 +440,11 @@ def test_bad_strata_or_sectors_raise() -> None:
             LShade(max_evaluations=500).minimize(TwoWells(bad), seed=0)
     with pytest.raises(ValueError, match="sectors"):
         LShade(sectors=0)
+
+
+def test_a_budget_too_small_for_the_sectors_is_not_stratified() -> None:
+    # 4 sector runs of 5000·0.9·0.8/4 = 900 evaluations < 50 × 54 (the full population)
+    a = LShade(max_evaluations=5000).minimize(TwoWells((0,)), seed=2)
+    b = LShade(max_evaluations=5000).minimize(TwoWells(None), seed=2)
+    assert a.extra["stratified_runs"] == 0 and "not stratified" in a.extra["stratify_note"]
+    assert np.array_equal(a.x, b.x) and a.nfev == b.nfev

@@ -285,9 +285,12 @@ def run_cmd(target: str, algorithm: str | None, seed: int, population: int | Non
                                      cranks=cranks)
         problem = build_problem(target, **{**problem_defaults(target, algorithm), **settings})
     algorithm = algorithm or DEFAULT_ALGORITHM.get(problem.name, "lshade")
-    from .presets import paper_settings
+    from .presets import algorithm_defaults
 
-    settings = {**paper_settings(problem.name, algorithm, problem.dim),
+    preset = algorithm_defaults(problem.name, algorithm, problem.dim)
+    if max_time is not None and max_evals is None:
+        preset.pop("max_evaluations", None)  # --max-time alone: a run on the clock
+    settings = {**preset,
                 **alg_settings_file, **algorithm_settings(
         algorithm, population, generations, cr, max_evals, max_time)}
     alg = build_algorithm(algorithm, **settings)

@@ -10,7 +10,21 @@ from __future__ import annotations
 
 from typing import Any
 
-__all__ = ["paper_settings", "problem_defaults"]
+__all__ = [
+    "BIPED_SOLVED_BUDGET",
+    "BIPED_SOLVED_POLISH_SHARE",
+    "algorithm_defaults",
+    "paper_settings",
+    "problem_defaults",
+]
+
+#: lshade's budget and polish share on the biped with solved crank angles (17
+#: variables): each evaluation samples a crank turn, and 50,000·D evaluations
+#: (lshade's own default) would take about two minutes.  The polish evaluates small
+#: batches (2,400 designs/s against 8,000 in the search): at 350,000 evaluations and
+#: the default share 0.1 its 35,000 took 15 of a 59 s run, so its share is halved.
+BIPED_SOLVED_BUDGET = 330_000
+BIPED_SOLVED_POLISH_SHARE = 0.05
 
 
 def paper_settings(problem: str, algorithm: str, dim: int | None = None) -> dict[str, Any]:
@@ -45,3 +59,17 @@ def problem_defaults(problem: str, algorithm: str) -> dict[str, Any]:
     if problem == "biped":
         return {"cranks": "solved" if algorithm == "lshade" else "variables"}
     return {}
+
+
+def algorithm_defaults(problem: str, algorithm: str, dim: int | None = None) -> dict[str, Any]:
+    """Settings ``mechsynth run PROBLEM`` gives ``algorithm`` unless told otherwise.
+
+    :func:`paper_settings`, plus mechsynth's own measured presets: ``lshade`` on the
+    biped with solved crank angles (``dim`` 17) gets :data:`BIPED_SOLVED_BUDGET`
+    evaluations and :data:`BIPED_SOLVED_POLISH_SHARE`.
+    """
+    out = paper_settings(problem, algorithm, dim)
+    if problem == "biped" and algorithm == "lshade" and dim == 17:
+        out["max_evaluations"] = BIPED_SOLVED_BUDGET
+        out["polish_share"] = BIPED_SOLVED_POLISH_SHARE
+    return out

@@ -85,18 +85,29 @@ budget starts with one run per (variable, sector), that variable confined to
 its sector (and not periodic there), the others free; then come the
 ``restarts`` unconfined runs and the refine run in the whole box, seeded with
 every run's best (``refine_share`` defaults to :data:`SECTOR_REFINE_SHARE`
-here), so that a sector's artificial bounds never hold the answer.  A run's
-population size follows its own budget as usual.  Why: a population from the
+here), so that a sector's artificial bounds never hold the answer.  A budget
+too small to give every stratified run 50 generations of its full population
+(``pop_rate·D``) is not stratified (``extra["stratify_note"]`` says so).  Why: a population from the
 whole box settles in the basin it reaches first; on the biped with its crank
 angles solved (17 variables, 4e5 evaluations) the deep basin (J ≈ 1e-7 …
 2e-5, θ1 ≈ 3.5) was reached by 2 of 6 unstratified runs (``pop_rate`` 40)
 and by 6 of 6 runs confined to θ1 ∈ [π, 3π/2] at 8e4 evaluations, while runs
-confined to [3π/2, 2π] all ended in the broad basin (J ≈ 1.0e-4).
+confined to [3π/2, 2π] all ended in the broad basin (J ≈ 1.0e-4).  With four
+sectors (3.3e5 evaluations, ``benchmarks/bench_quality.py --only biped``,
+seeds 0–9) every seed ended in the deep basin: best J = 1.47e-7, median
+5.4e-7, worst 1.25e-5, 43–51 s a run.
 
 Polish.  With ``polish=True`` the last ``polish_share`` of the budget goes to
 :func:`~mechsynth.algorithms.polish.polish` (SLSQP) from the best point; the
 polished point is kept only if it is strictly better under the rule, so it is
-never worse or less feasible.  ``nfev`` includes the polish.
+never worse or less feasible.  ``nfev`` includes the polish.  A small budget's
+share would not pay for a converged polish (SLSQP needs its gradients, ``2D + 1``
+evaluations each with central differences), so the polish gets at least
+``polish_gradients`` gradients' worth (200: 7,000 evaluations for D = 17), up to
+half the budget; at the default budgets (50,000·D) the share is the larger.
+Measured at 10,000 evaluations (seeds 0–9/0–4): the biped with solved crank
+angles went from median J = 2.0e-4 (share 0.05) to 7.0e-5 (half the budget),
+the knee from 0 of 5 feasible runs to 2 of 5 (one at RMS 51.5 mm).
 
 Default rule, ε schedule, variant and budget (measured, not assumed).  With the polish, all three
 rules solve every problem in ``tests/cec_problems.py`` to a relative 5e-9 at
@@ -382,6 +393,10 @@ class LShade(Algorithm):
         Polish the best point with SLSQP at the end.
     polish_share : float
         Share of the budget (evaluations, or time) reserved for the polish.
+    polish_gradients : int
+        With an evaluation budget, the polish gets at least this many finite-
+        difference gradients' worth of evaluations, up to half the budget (see
+        "Polish"); 0 for the plain share.
     polish_method : {"SLSQP", "trust-constr"}
         Local solver of the polish.
     polish_central : bool
@@ -418,6 +433,7 @@ class LShade(Algorithm):
         sectors: int = 4,
         polish: bool = True,
         polish_share: float = 0.1,
+        polish_gradients: int = 200,
         polish_method: Literal["SLSQP", "trust-constr"] = "SLSQP",
         polish_central: bool = True,
         termination: Termination | Mapping[str, Any] | None = None,
@@ -468,6 +484,7 @@ class LShade(Algorithm):
         if not isinstance(polish, bool):
             raise ValueError(f"lshade: polish must be True or False, got {polish!r}")
         _check_float("polish_share", polish_share, 0.0, 0.9)
+        _check_int("polish_gradients", polish_gradients, 0)
         if polish_method not in POLISH_METHODS:
             raise ValueError(
                 f"lshade: polish_method must be one of {', '.join(POLISH_METHODS)}, "
@@ -498,6 +515,7 @@ class LShade(Algorithm):
         self.sectors = int(sectors)
         self.polish = polish
         self.polish_share = float(polish_share)
+        self.polish_gradients = int(polish_gradients)
         self.polish_method = polish_method
         self.polish_central = bool(polish_central)
 
@@ -530,6 +548,7 @@ class LShade(Algorithm):
             "sectors": self.sectors,
             "polish": self.polish,
             "polish_share": self.polish_share,
+            "polish_gradients": self.polish_gradients,
             "polish_method": self.polish_method,
             "polish_central": self.polish_central,
         }
@@ -582,7 +601,11 @@ class LShade(Algorithm):
             total = DEFAULT_EVALS_PER_VARIABLE * dim
         time_driven = total is None
         share = self.polish_share if self.polish else 0.0
-        main_evals = None if total is None else total - round(share * total)
+        polish_evals = None if total is None else round(share * total)
+        if polish_evals is not None and self.polish:
+            per_gradient = 2 * dim + 1 if self.polish_central else dim + 1
+            polish_evals = max(polish_evals, min(total // 2, self.polish_gradients * per_gradient))
+        main_evals = None if total is None else total - polish_evals
         main_time = None if self.max_time is None else self.max_time * (1.0 - share)
         # stratified runs: one per (configuration variable, sector), confined to it
         boxes: list[tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]] = []
@@ -598,10 +621,21 @@ class LShade(Algorithm):
                     fixed[v] = True
                     boxes.append((blo, bhi, fixed))
         # the search budget: independent runs, then (refine_share) one run seeded with their bests
+        stratify_note: str | None = None
         rshare = self.refine_share
         if rshare is None:
             rshare = SECTOR_REFINE_SHARE if boxes else 0.0
         explore_evals = None if main_evals is None else main_evals - round(rshare * main_evals)
+        if boxes and main_evals is not None:
+            per_run = explore_evals // (len(boxes) + self.restarts)
+            n_full = self.initial_pop_size(dim, None)
+            if per_run < 50 * n_full:
+                # a run too short for its full population is not split any further
+                stratify_note = (f"not stratified: {per_run} evaluations a sector run, fewer "
+                                 f"than 50 x the full population {n_full}")
+                boxes = []
+                rshare = self.refine_share or 0.0
+                explore_evals = main_evals - round(rshare * main_evals)
         explore_time = None if main_time is None else main_time * (1.0 - rshare)
         runs_planned = self.restarts + 1 + max(len(boxes) - 1, 0)
         if explore_evals is not None and explore_evals // runs_planned < 2 * self.min_pop_size:
@@ -751,7 +785,9 @@ class LShade(Algorithm):
                 "polish": polish_info,
                 "refine": refine_info,
                 "refine_share": rshare,
+                "polish_budget": polish_evals,
                 "stratified_runs": len(boxes),
+                "stratify_note": stratify_note,
                 "time_driven": time_driven,
                 "budget": total,
             },
