@@ -3,7 +3,9 @@
 Run by hand:  python benchmarks/bench_problems.py [--runs]
 
 Prints designs/s for the full evaluation (objective + every constraint) of the
-knee (seed 000) and biped (seed 002) problems at batch 20 and 1000, and with
+knee (seed 000) and biped (seed 002) problems at batch 20 and 1000 (the biped
+also with its crank angles solved per point, ``cranks="solved"``: a sampled
+crank turn per design, batch 20 and 300, a population's size), and with
 ``--runs`` the wall time of one seed-000 GA run (population 1000, 1000
 generations, Table 2 bits) and one seed-002 DE run (NP 20, G 500).  The
 machine is noisy: the best of several repeats is shown, with the load average.
@@ -22,8 +24,8 @@ from mechsynth.presets import paper_settings
 from mechsynth.problems import get_problem
 
 
-def throughput(name: str, batch: int, repeat: int = 20) -> float:
-    p = get_problem(name)
+def throughput(name: str, batch: int, repeat: int = 20, **settings: object) -> float:
+    p = get_problem(name, **settings)
     rng = np.random.default_rng(0)
     X = p.lower + rng.random((batch, p.dim)) * (p.upper - p.lower)
     p.evaluate(X)
@@ -52,6 +54,9 @@ def main() -> None:
         for batch in (20, 1000):
             print(f"{name:5s} full evaluation, batch {batch:4d}: "
                   f"{throughput(name, batch):10,.0f} designs/s")
+    for batch in (20, 300):
+        print(f"biped, crank angles solved, batch {batch:4d}: "
+              f"{throughput('biped', batch, repeat=5, cranks='solved'):10,.0f} designs/s")
     if a.runs:
         for prob, alg, label in (("knee", "ga", "seed-000 GA 1000 x 1000"),
                                  ("biped", "de", "seed-002 DE NP 20 x G 500")):

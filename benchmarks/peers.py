@@ -73,6 +73,8 @@ class CountingProblem:
 
     Attributes
     ----------
+    periodic, strata
+        The problem's own optional declarations, passed through.
     nfev : int
         Individuals evaluated so far (never more than ``budget``).
     repeats : int
@@ -97,6 +99,10 @@ class CountingProblem:
         self.lower = np.asarray(problem.lower, dtype=float).copy()
         self.upper = np.asarray(problem.upper, dtype=float).copy()
         self.dim = int(self.lower.size)
+        # the problem's optional declarations, for optimisers that read them (lshade:
+        # periodic angles, configuration variables to stratify over); others ignore them
+        self.periodic = getattr(problem, "periodic", None)
+        self.strata = getattr(problem, "strata", None)
         self.nfev = 0
         self.calls = 0
         self.exhausted = False

@@ -104,7 +104,10 @@ never worse or less feasible.  ``nfev`` includes the polish.  A small budget's
 share would not pay for a converged polish (SLSQP needs its gradients, ``2D + 1``
 evaluations each with central differences), so the polish gets at least
 ``polish_gradients`` gradients' worth (200: 7,000 evaluations for D = 17), up to
-half the budget; at the default budgets (50,000·D) the share is the larger.
+half the budget, if that half buys at least 100 gradients (fewer would not
+converge either: at D = 37 and 10,000 evaluations the floor made the biped's
+median J worse, 2.3e-3 against 1.6e-3); at the default budgets (50,000·D) the
+share is the larger.
 Measured at 10,000 evaluations (seeds 0–9/0–4): the biped with solved crank
 angles went from median J = 2.0e-4 (share 0.05) to 7.0e-5 (half the budget),
 the knee from 0 of 5 feasible runs to 2 of 5 (one at RMS 51.5 mm).
@@ -172,6 +175,8 @@ DEFAULT_EVALS_PER_VARIABLE = 50_000
 #: ε-rule settings that differ from :class:`~mechsynth.algorithms.selection.EpsilonRule`'s
 #: own defaults when the rule is chosen by name (explicit rule_options override them).
 EPSILON_DEFAULTS: dict[str, float] = {"tc": 0.9}
+#: the polish floor applies only if half the budget buys at least this many gradients
+_MIN_POLISH_GRADIENTS = 100
 #: refine share of stratified runs when ``refine_share`` is not given (see "Stratified restarts")
 SECTOR_REFINE_SHARE = 0.2
 
@@ -604,7 +609,9 @@ class LShade(Algorithm):
         polish_evals = None if total is None else round(share * total)
         if polish_evals is not None and self.polish:
             per_gradient = 2 * dim + 1 if self.polish_central else dim + 1
-            polish_evals = max(polish_evals, min(total // 2, self.polish_gradients * per_gradient))
+            floor = min(total // 2, self.polish_gradients * per_gradient)
+            if floor >= _MIN_POLISH_GRADIENTS * per_gradient:  # else it cannot converge anyway
+                polish_evals = max(polish_evals, floor)
         main_evals = None if total is None else total - polish_evals
         main_time = None if self.max_time is None else self.max_time * (1.0 - share)
         # stratified runs: one per (configuration variable, sector), confined to it
