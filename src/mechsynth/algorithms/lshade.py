@@ -134,7 +134,10 @@ With these defaults (``benchmarks/bench_quality.py``, seeds 0–9): knee RMS
 1.15e-7 on one — the biped has a deep basin (J ≈ 1e-7 … 1e-6, ground link of
 the first four-bar pointing left, θ1 ≈ 3.5) that about one run in ten to
 forty finds, whatever the rule, ``p_best``, population, ``tc``, restarts or
-budget tried; the broad basin at ≈ 1e-4 (θ1 ≈ 5.8) captures the others.
+budget tried; the broad basin at ≈ 1e-4 (θ1 ≈ 5.8) captures the others.  (Those
+biped figures predate the stratified restarts, which reach the deep basin in 8
+of 10 seeds on the 37 variables and in 10 of 10 with the crank angles solved:
+see "Stratified restarts".)
 ``variant="jso"`` is the default: at 8,000 evaluations it solved all 63 (rule,
 problem, seed) cases, plain L-SHADE missed one (seed002 on g08).
 
