@@ -5,6 +5,7 @@ Run by hand:  python benchmarks/bench_kinematics.py
 
 from __future__ import annotations
 
+import argparse
 import time
 
 import numpy as np
@@ -26,7 +27,15 @@ def bench(batch: int, positions: int = 20, repeat: int = 30) -> float:
     return batch / best
 
 
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--batches", nargs="+", type=int, default=[20, 100, 1000, 5000])
+    ap.add_argument("--repeat", type=int, default=30, help="best of this many calls")
+    args = ap.parse_args()
+    print(f"four-bar, 20 positions, pose + ICR (best of {args.repeat})")
+    for b in args.batches:
+        print(f"  batch {b:5d}: {bench(b, repeat=args.repeat):12,.0f} designs/s")
+
+
 if __name__ == "__main__":
-    print("four-bar, 20 positions, pose + ICR (best of 30)")
-    for b in (20, 100, 1000, 5000):
-        print(f"  batch {b:5d}: {bench(b):12,.0f} designs/s")
+    main()

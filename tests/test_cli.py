@@ -76,9 +76,9 @@ def test_verify_json_outputs(capsys):
         (["run", "knee", "--algorithm", "xx"], "unknown algorithm 'xx'"),
         (["run", "knee", "--cr", "0.5"], "--cr applies to --algorithm de"),
         (["run", "biped", "--pivot-box", "3"], "--pivot-box does not apply"),
-        (["run", "knee", "--length-max", "-5"], "length_max"),
+        (["run", "knee", "--length-max", "-5"], "--length-max"),
         (["run", "path"], "needs --targets"),
-        (["evaluate", "knee", "--design", "/nonexistent/x.json"], "cannot read design file"),
+        (["evaluate", "knee", "--design", "/nonexistent/x.json"], "cannot read the design file"),
         (["example", "nope"], "unknown example"),
     ],
 )

@@ -86,7 +86,7 @@ def test_examples_load(name, tmp_path):
     spec = load_problem_file(f)
     assert spec.problem.name == name == spec.problem_type
     assert spec.source == f and spec.seed == 1
-    assert spec.out_dir == tmp_path / "runs" / name
+    assert spec.out_dir == tmp_path / "out" / name
     alg = spec.make_algorithm()
     assert alg.name == spec.algorithm
     json.dumps(spec.problem.settings(), default=list)

@@ -10,8 +10,11 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import sys
+import threading
 import time
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -27,6 +30,8 @@ __all__ = ["cli", "main"]
 
 #: default algorithm per built-in problem (the modern default when available).
 DEFAULT_ALGORITHM = {"knee": "lshade", "biped": "lshade", "path": "lshade"}
+#: the largest result / design JSON read (bytes): a biped result is ~2 MB.
+MAX_JSON_BYTES = 64 * 1024 * 1024
 
 
 def _console(quiet: bool = False, stderr: bool = False) -> Console:
@@ -108,18 +113,8 @@ def build_algorithm(name: str, **settings: Any):
         raise UserError(f"algorithm '{name}': {e}") from None
 
 
-def load_design_file(path: str, problem: Problem) -> dict[str, Any]:
-    """Read a design JSON: a ``{name: value}`` object or a ``result.json`` (its ``design``)."""
-    p = Path(path)
-    try:
-        text = p.read_text()
-    except OSError as e:
-        raise UserError(f"{path}: cannot read design file ({e.strerror})") from None
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as e:
-        raise UserError(f"{path}: not valid JSON (line {e.lineno}, column {e.colno}: {e.msg})") \
-            from None
+def design_from(path: str, data: Any, problem: Problem) -> dict[str, Any]:
+    """The design of a parsed design JSON: ``{name: value}`` or a result's ``design``."""
     if isinstance(data, dict) and "design" in data and isinstance(data["design"], dict):
         if data.get("problem") not in (None, problem.name):
             raise UserError(
@@ -135,6 +130,11 @@ def load_design_file(path: str, problem: Problem) -> dict[str, Any]:
     except DesignError as e:
         raise UserError(str(e)) from None
     return data
+
+
+def load_design_file(path: str, problem: Problem) -> dict[str, Any]:
+    """Read a design JSON: a ``{name: value}`` object or a ``result.json`` (its ``design``)."""
+    return design_from(path, _read_json(path, "design file"), problem)
 
 
 # ---------------------------------------------------------------- progress
@@ -201,15 +201,27 @@ def cli() -> None:
       knee   seed 000: Watt I six-bar knee, ICR through six polode points
       biped  seed 002: eight-bar biped leg, foot through 20 gait points
       path   four-bar path generation through your own points (--targets CSV)
+    Every command writes under ./out/ unless told otherwise.
     """
 
 
 _problem_options = [
-    click.option("--length-max", type=float, help="Upper bound of every link length."),
-    click.option("--pivot-box", type=float, help="Knee: crank pivot within ±this (mm)."),
+    click.option("--length-max", type=click.FloatRange(min=0, min_open=True, max=1e6),
+                 help="Upper bound of every link length (knee: mm, biped: m)."),
+    click.option("--pivot-box", type=click.FloatRange(min=0, min_open=True, max=1e6),
+                 help="Knee: crank pivot within ±this (mm)."),
     click.option("--cranks", type=click.Choice(["variables", "solved"]),
                  help="Biped: crank angles as design variables (the paper's 37) or solved "
                       "per point (17 variables). run: solved for lshade, else variables."),
+]
+
+_path_options = [
+    click.option("--targets", type=str, help="Path problem: CSV file of x,y target points."),
+    click.option("--timing", type=str,
+                 help="Path problem: prescribed crank angles, e.g. 'step=30' (deg)."),
+    click.option("--unit", type=click.Choice(["mm", "m"]),
+                 help="Path problem: length unit of the CSV values  [default: m, or the "
+                      "unit the CSV header names]"),
 ]
 
 
@@ -222,20 +234,114 @@ def _add(options: list) -> Any:
     return deco
 
 
+def _from_default(name: str) -> bool:
+    """True when the current command's option ``name`` was not given by the user."""
+    ctx = click.get_current_context()
+    return ctx.get_parameter_source(name) in (click.core.ParameterSource.DEFAULT, None)
+
+
+def _path_from_cli(targets: str | None, timing: str | None, unit: str | None,
+                   warn: Console | None) -> Problem:
+    """The path problem of ``--targets/--timing/--unit`` (a unit hint on stderr)."""
+    from .problemfile import path_problem, unit_hint
+
+    if not targets:
+        raise UserError("problem 'path' needs --targets FILE.csv (x,y columns)")
+    problem = path_problem(targets, unit=unit or "m", timing=timing)
+    if unit is None and warn is not None:
+        hint = unit_hint(problem.settings()["targets"], "m", explicit=False)
+        if hint:
+            warn.print(f"warning: {targets}: {hint}")
+    return problem
+
+
+class StopOnInterrupt:
+    """Ctrl-C during a run: finish the generation, keep the best design, then stop.
+
+    The first SIGINT sets :attr:`requested` (a run's callback returns it, so the
+    algorithm stops after the current generation and returns its best design);
+    a second one raises :class:`KeyboardInterrupt` at once.
+    """
+
+    def __init__(self, console: Console | None) -> None:
+        self.console = console
+        self.requested = False
+        self._prev: Any = None
+
+    def _handler(self, signum: int, frame: Any) -> None:
+        if self.requested:
+            raise KeyboardInterrupt
+        self.requested = True
+        msg = ("interrupt: stopping after this generation; the best design so far will be "
+               "reported and saved (Ctrl-C again aborts without saving)")
+        if self.console is not None:
+            self.console.print(msg)
+
+    def __enter__(self) -> StopOnInterrupt:
+        if threading.current_thread() is threading.main_thread():
+            self._prev = signal.signal(signal.SIGINT, self._handler)
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        if self._prev is not None:
+            signal.signal(signal.SIGINT, self._prev)
+
+
+def _save_result(data: dict[str, Any], out_dir: Path, plot: bool, unit: str,
+                 name: str) -> tuple[list[Path], str | None]:
+    """Write result.json (and result.png); on failure save to a fallback folder.
+
+    Returns the files written and, if the asked-for folder failed, a message that
+    names the fallback folder.
+    """
+    from .outputs import fallback_dir
+    from .run import write_json
+
+    def write(folder: Path) -> list[Path]:
+        written = [folder / "result.json"]
+        write_json(written[0], data)
+        if plot:
+            from .report.plots import plot_report
+
+            plot_report(data["report"], folder / "result.png", title=_title(data), unit=unit)
+            written.append(folder / "result.png")
+        return written
+
+    try:
+        return write(out_dir), None
+    except OSError as e:
+        reason = e.strerror or str(e)
+        fb = fallback_dir(name)
+        try:
+            files = write(fb)
+        except OSError as e2:
+            return [], (f"cannot write the result to {out_dir} ({reason}) nor to {fb} "
+                        f"({e2.strerror or e2}); the tables above are all that is left")
+        return files, f"cannot write the result to {out_dir} ({reason}); saved it to {fb}"
+
+
 @cli.command("run")
 @click.argument("target")
-@click.option("--algorithm", "-a", help="ga | de | lshade (default: lshade).")
-@click.option("--seed", type=int, default=1, show_default=True, help="Random seed.")
+@click.option("--algorithm", "-a", help="ga | de | lshade  [default: lshade]")
+@click.option("--seed", type=click.IntRange(min=0), default=1, show_default=True,
+              help="Random seed (an integer >= 0).")
 @click.option("--population", type=click.IntRange(min=1), help="Population size.")
-@click.option("--generations", type=click.IntRange(min=0), help="Generation limit.")
+@click.option("--generations", type=click.IntRange(min=1), help="Generation limit.")
 @click.option("--cr", type=click.FloatRange(0, 1), help="DE crossover rate (seed 002).")
 @click.option("--max-evals", type=click.IntRange(min=1), help="Evaluation budget.")
 @click.option("--max-time", type=click.FloatRange(min=0, min_open=True), help="Seconds.")
 @_add(_problem_options)
-@click.option("--targets", type=str, help="Path problem: CSV file of x,y target points.")
-@click.option("--timing", type=str, help="Path problem: prescribed crank angles.")
-@click.option("--unit", type=click.Choice(["mm", "m"]), help="Path problem: length unit of CSV.")
-@click.option("--out", type=click.Path(file_okay=False), help="Output folder.")
+@_add(_path_options)
+@click.option("--out", type=click.Path(file_okay=False),
+              help="Output folder  [default: the problem file's [output] dir, else "
+                   "out/PROBLEM-ALGORITHM-seedN]")
+@click.option("--force", is_flag=True,
+              help="Overwrite a result already in the output folder (default: write to "
+                   "the next free numbered folder, e.g. out/knee-lshade-seed1-2).")
+@click.option("--allow-root", "allow_roots", multiple=True, type=click.Path(file_okay=False),
+              metavar="DIR",
+              help="Problem file: also allow paths inside DIR (default: only inside the "
+                   "file's own folder). Repeatable.")
 @click.option("--quiet", "-q", is_flag=True, help="No progress display or tables.")
 @click.option("--json", "as_json", is_flag=True, help="Print result.json to stdout.")
 @click.option("--no-plot", is_flag=True, help="Do not write result.png.")
@@ -243,41 +349,50 @@ def run_cmd(target: str, algorithm: str | None, seed: int, population: int | Non
             generations: int | None, cr: float | None, max_evals: int | None,
             max_time: float | None, length_max: float | None, pivot_box: float | None,
             cranks: str | None, targets: str | None, timing: str | None, unit: str | None,
-            out: str | None, quiet: bool, as_json: bool, no_plot: bool) -> None:
-    """Synthesise a mechanism: TARGET is knee, biped, path, or a problem FILE.toml."""
-    from .run import run, write_json
+            out: str | None, force: bool, allow_roots: tuple[str, ...], quiet: bool,
+            as_json: bool, no_plot: bool) -> None:
+    """Synthesise a mechanism: TARGET is knee, biped, path, or a problem FILE.toml.
+
+    The output folder is created and checked before the search.  Ctrl-C stops
+    the search after the current generation and saves the best design so far
+    (marked interrupted in result.json; exit status 130).
+    """
+    from .outputs import prepare_output_dir
+    from .run import run
 
     console = _console(quiet or as_json)
+    err = _console(quiet, stderr=True)
     alg_settings_file: dict[str, Any] = {}
+    out_option = "--out"
     if target.endswith(".toml"):
         from .problemfile import load_problem_file
 
         given = [f for f, v in (("--length-max", length_max), ("--pivot-box", pivot_box),
-                                 ("--cranks", cranks)) if v is not None]
+                                 ("--cranks", cranks), ("--targets", targets),
+                                 ("--timing", timing), ("--unit", unit)) if v is not None]
         if given:
             raise UserError(f"{'/'.join(given)}: a problem file sets the problem's settings in "
-                            "its [problem] table (see mechsynth example knee|biped)")
-        spec = load_problem_file(target)
+                            "its own tables (see mechsynth example knee|biped|path)")
+        spec = load_problem_file(target, allowed_roots=allow_roots)
         problem = spec.problem
         algorithm = algorithm or spec.algorithm
         alg_settings_file = dict(spec.algorithm_settings)
-        if spec.seed is not None and click.get_current_context().get_parameter_source(
-            "seed"
-        ) == click.core.ParameterSource.DEFAULT:
+        if spec.seed is not None and _from_default("seed"):
             seed = spec.seed
-        out = out or spec.out
+        if out is None and spec.out_dir is not None:
+            out, out_option = str(spec.out_dir), f"{target}: [output] dir"
+    elif allow_roots:
+        raise UserError("--allow-root applies to a problem FILE.toml only")
     elif target == "path":
-        from .problemfile import path_problem
-
-        if not targets:
-            raise UserError("problem 'path' needs --targets FILE.csv (x,y columns)")
         if length_max is not None or pivot_box is not None or cranks is not None:
             raise UserError("--length-max/--pivot-box/--cranks do not apply to 'path'; use a "
                             "problem file's [bounds] (mechsynth example path)")
-        problem = path_problem(targets, unit=unit or "m", timing=timing)
+        problem = _path_from_cli(targets, timing, unit, err)
     else:
         if targets or timing or unit:
             raise UserError("--targets/--timing/--unit apply to the 'path' problem only")
+        if target not in PROBLEMS:
+            build_problem(target)  # the unknown-problem message
         algorithm = algorithm or DEFAULT_ALGORITHM.get(target, "lshade")
         from .presets import problem_defaults
 
@@ -294,29 +409,45 @@ def run_cmd(target: str, algorithm: str | None, seed: int, population: int | Non
                 **alg_settings_file, **algorithm_settings(
         algorithm, population, generations, cr, max_evals, max_time)}
     alg = build_algorithm(algorithm, **settings)
-    out_dir = Path(out or f"out/{problem.name}-{alg.name}-seed{seed}")
+    # the output folder is created and checked before any work
+    out_dir = prepare_output_dir(out or f"out/{problem.name}-{alg.name}-seed{seed}",
+                                 option=out_option, force=force)
+    if out_dir.note:
+        err.print(f"note: {out_dir.note}")
     progress = ProgressDisplay(_console(quiet or as_json, stderr=True), quiet or as_json,
                                f"{problem.name}/{alg.name}")
-    try:
-        result = run(problem, alg, seed=seed, callback=progress)
-    finally:
-        progress.close()
-    data = result.to_dict()
-    write_json(out_dir / "result.json", data)
-    if not no_plot:
-        from .report.plots import plot_report
+    with StopOnInterrupt(err) as stop:
+        def callback(info: dict[str, Any]) -> bool:
+            progress(info)
+            return stop.requested
 
-        plot_report(data["report"], out_dir / "result.png",
-                    title=_title(data), unit=problem.length_unit)
+        try:
+            result = run(problem, alg, seed=seed, callback=callback)
+        finally:
+            progress.close()
+    if stop.requested:
+        result.interrupted = True
+        result.message = (f"interrupted by the user (Ctrl-C) after {result.evaluations} "
+                          f"evaluations; the best design so far")
+    data = result.to_dict()
+    files, failure = _save_result(data, out_dir.path, not no_plot, problem.length_unit,
+                                  problem.name)
     if as_json:
         click.echo(json.dumps(data, indent=2))
-        return
-    from .report.tables import print_result
+    else:
+        from .report.tables import print_result
 
-    print_result(console, data, constraints="all")
-    _print_notes(console, data)
-    console.print(f"wrote {out_dir / 'result.json'}"
-                  + ("" if no_plot else f" and {out_dir / 'result.png'}"))
+        print_result(console, data, constraints="all")
+        _print_notes(console, data)
+        if files and failure is None:
+            console.print("wrote " + " and ".join(str(f) for f in files))
+    if failure is not None:
+        click.echo(f"error: {failure}", err=True)
+        raise click.exceptions.Exit(1)
+    if stop.requested:
+        err.print("interrupted: the best design so far is saved (result.json says "
+                  "\"interrupted\": true)")
+        raise click.exceptions.Exit(130)
 
 
 def _title(data: dict[str, Any]) -> str:
@@ -329,6 +460,8 @@ def _title(data: dict[str, Any]) -> str:
     if m.get("rms") is not None:  # null when the design's RMS is not finite
         bits.append(f"RMS {m['rms']:.4g} {data.get('length_unit', '')}")
     bits.append("feasible" if data.get("feasible") else "NOT feasible")
+    if data.get("interrupted"):
+        bits.append("interrupted")
     return ", ".join(bits)
 
 
@@ -336,38 +469,123 @@ def _print_notes(console: Console, data: dict[str, Any]) -> None:
     for note in (data.get("report", {}) or {}).get("notes", []) or []:
         console.print(f"note: {escape(str(note))}")
     if not data.get("feasible"):
-        console.print("[red]The best design found violates constraints (listed above).[/red]")
+        if data.get("within_bounds") is False:
+            console.print("[red]The design lies outside the problem's bounds (listed above)."
+                          "[/red]")
+        if data.get("constraints_met") is False or "constraints_met" not in data:
+            console.print("[red]The design violates constraints (listed above).[/red]")
+
+
+def _read_json(path: str, what: str = "result file") -> Any:
+    p = Path(path)
+    try:
+        size = p.stat().st_size
+    except OSError as e:
+        raise UserError(f"{path}: cannot read the {what} ({e.strerror})") from None
+    if p.is_dir():
+        raise UserError(f"{path}: is a folder; allowed: a JSON {what}")
+    if size > MAX_JSON_BYTES:
+        raise UserError(f"{path}: the {what} is {size / 1e6:.0f} MB; allowed: at most "
+                        f"{MAX_JSON_BYTES / 1e6:.0f} MB")
+    try:
+        text = p.read_text(encoding="utf-8")
+    except OSError as e:
+        raise UserError(f"{path}: cannot read the {what} ({e.strerror})") from None
+    except UnicodeDecodeError:
+        raise UserError(f"{path}: not UTF-8 text; allowed: a JSON {what}") from None
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as e:
+        raise UserError(f"{path}: not valid JSON (line {e.lineno}, column {e.colno}: {e.msg})") \
+            from None
+    except RecursionError:
+        raise UserError(f"{path}: JSON nested too deeply") from None
+
+
+def _settings_for_evaluate(path: str, data: Any, name: str,
+                           cli_settings: dict[str, Any], err: Console) -> dict[str, Any]:
+    """The problem settings a design file carries, with the command line's overrides."""
+    if not (isinstance(data, dict) and isinstance(data.get("design"), dict)):
+        return cli_settings
+    if data.get("problem") not in (None, name):
+        raise UserError(f"{path}: this result is for problem '{data.get('problem')}', "
+                        f"not '{name}'")
+    stored = data.get("problem_settings")
+    if stored is None:
+        return cli_settings
+    if not isinstance(stored, dict):
+        raise UserError(f"{path}: 'problem_settings' must be an object")
+    for k, v in cli_settings.items():
+        if k in stored and stored[k] != v:
+            err.print(f"note: --{k.replace('_', '-')} {v} overrides {k} = {stored[k]} "
+                      f"stored in {path}")
+    return {**stored, **cli_settings}
 
 
 @cli.command("evaluate")
 @click.argument("problem_name", metavar="PROBLEM")
 @click.option("--design", "design_file", required=True, type=str,
-              help="JSON file: {name: value} or a result.json.")
+              help="JSON file: {name: value}, a result.json or a front design (their "
+                   "stored problem settings are used; options given here override them).")
 @_add(_problem_options)
+@_add(_path_options)
 @click.option("--json", "as_json", is_flag=True, help="Print the evaluation as JSON.")
 @click.option("--plot", type=click.Path(dir_okay=False), help="Write the picture to this PNG.")
 def evaluate_cmd(problem_name: str, design_file: str, length_max: float | None,
-                 pivot_box: float | None, cranks: str | None, as_json: bool,
+                 pivot_box: float | None, cranks: str | None, targets: str | None,
+                 timing: str | None, unit: str | None, as_json: bool,
                  plot: str | None) -> None:
-    """Evaluate a given design (named variables) and print its report."""
+    """Evaluate a given design (named variables) and print its report.
+
+    A result.json (or a front's L*.json) carries the problem's settings (bounds,
+    targets, ...): the design is evaluated under them, so a stored run is
+    reproduced; options given on the command line override them (and say so).
+    """
     from .run import evaluate_design
 
-    problem = build_problem(problem_name, **_problem_settings(
-        problem_name, length_max=length_max, pivot_box=pivot_box, cranks=cranks))
-    design = load_design_file(design_file, problem)
-    data = evaluate_design(problem, design)
+    err = _console(stderr=True)
+    if plot:
+        from .outputs import check_output_file
+
+        check_output_file(plot, "--plot")
+    if problem_name not in PROBLEMS:
+        build_problem(problem_name)  # the unknown-problem message
+    data = _read_json(design_file, "design file")
+    if problem_name == "path":
+        if length_max is not None or pivot_box is not None or cranks is not None:
+            raise UserError("--length-max/--pivot-box/--cranks do not apply to 'path'")
+        stored = isinstance(data, dict) and isinstance(data.get("problem_settings"), dict)
+        if targets or not stored:
+            if not targets:
+                raise UserError(f"{design_file}: a path design needs its targets: pass a "
+                                "result.json (it carries them) or --targets FILE.csv")
+            problem = _path_from_cli(targets, timing, unit, err)
+        else:
+            if timing or unit:
+                raise UserError("--timing/--unit need --targets")
+            settings = _settings_for_evaluate(design_file, data, "path", {}, err)
+            problem = build_problem("path", **settings)
+    else:
+        if targets or timing or unit:
+            raise UserError("--targets/--timing/--unit apply to the 'path' problem only")
+        cli_settings = _problem_settings(problem_name, length_max=length_max,
+                                         pivot_box=pivot_box, cranks=cranks)
+        settings = _settings_for_evaluate(design_file, data, problem_name, cli_settings, err)
+        problem = build_problem(problem_name, **settings)
+    design = design_from(design_file, data, problem)
+    result = evaluate_design(problem, design)
     if plot:
         from .report.plots import plot_report
 
-        plot_report(data["report"], plot, title=_title(data), unit=problem.length_unit)
+        plot_report(result["report"], plot, title=_title(result), unit=problem.length_unit)
     if as_json:
-        click.echo(json.dumps(data, indent=2))
+        click.echo(json.dumps(result, indent=2))
         return
     from .report.tables import print_result
 
     console = _console()
-    print_result(console, data)
-    _print_notes(console, data)
+    print_result(console, result)
+    _print_notes(console, result)
 
 
 @cli.command("verify")
@@ -409,14 +627,11 @@ def example_cmd(name: str) -> None:
               help="Write the mechanism's poses and points as a DXF drawing.")
 def export_cmd(result_file: str, dxf_path: str) -> None:
     """Export a result (result.json, or an `evaluate --json` output) to CAD."""
+    from .outputs import check_output_file
     from .report.cad import write_dxf
 
-    try:
-        data = json.loads(Path(result_file).read_text())
-    except OSError as e:
-        raise UserError(f"{result_file}: cannot read ({e.strerror})") from None
-    except json.JSONDecodeError as e:
-        raise UserError(f"{result_file}: not valid JSON (line {e.lineno}: {e.msg})") from None
+    check_output_file(dxf_path, "--dxf")
+    data = _read_json(result_file)
     if not isinstance(data, dict) or not isinstance(data.get("report"), dict):
         raise UserError(f"{result_file}: not a mechsynth result (no 'report' object)")
     layers = write_dxf(data["report"], dxf_path, unit=data.get("length_unit", "mm"))
@@ -437,12 +652,7 @@ def animate_cmd(result_file: str, out: str | None, n_frames: int, fps: int) -> N
     RESULT.json is a result.json or an `evaluate --json` output: the problem is
     rebuilt from its `problem` and `problem_settings`, the design from `design`.
     """
-    try:
-        data = json.loads(Path(result_file).read_text())
-    except OSError as e:
-        raise UserError(f"{result_file}: cannot read ({e.strerror})") from None
-    except json.JSONDecodeError as e:
-        raise UserError(f"{result_file}: not valid JSON (line {e.lineno}: {e.msg})") from None
+    data = _read_json(result_file)
     if not isinstance(data, dict) or not isinstance(data.get("problem"), str) \
             or not isinstance(data.get("design"), dict):
         raise UserError(f"{result_file}: not a mechsynth result (no 'problem' and 'design')")
@@ -457,10 +667,11 @@ def animate_cmd(result_file: str, out: str | None, n_frames: int, fps: int) -> N
         problem = build_problem(name, **settings)
     except UserError as e:
         raise UserError(f"{result_file}: {e}") from None
-    x = problem.design_vector(load_design_file(result_file, problem), where=result_file)
+    x = problem.design_vector(design_from(result_file, data, problem), where=result_file)
     gif = Path(out) if out else Path(result_file).with_suffix(".gif")
-    if not gif.parent.is_dir():
-        raise UserError(f"{gif}: folder {gif.parent} does not exist")
+    from .outputs import check_output_file
+
+    check_output_file(gif, "--out" if out else "the GIF")
     from .report.animate import animate
 
     cycle = problem.cycle(x, n_frames=n_frames)
@@ -471,7 +682,13 @@ def animate_cmd(result_file: str, out: str | None, n_frames: int, fps: int) -> N
         title = _title(data)
     except (TypeError, ValueError, KeyError):  # a hand-edited result: keep going untitled
         title = name
-    animate(cycle, gif, fps=fps, title=title, targets=targets)
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn
+
+    with Progress(TextColumn("animate [frames]"), BarColumn(), MofNCompleteColumn(),
+                  console=_console(stderr=True), transient=True) as bar:
+        task = bar.add_task("frames", total=n_frames)
+        animate(cycle, gif, fps=fps, title=title, targets=targets,
+                progress=lambda done, total: bar.update(task, completed=done))
     names = set().union(*(f["joints"] for f in cycle["frames"]))
     missing = sum(1 for f in cycle["frames"] if len(f["joints"]) < len(names))
     click.echo(f"wrote {gif} ({n_frames} frames, {fps} fps"
@@ -494,9 +711,23 @@ def _register_optional() -> None:
 _register_optional()
 
 
+def _one_line(text: str) -> str:
+    return " ".join(str(text).split())
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Entry point: run the CLI, turning bad input into one error line and exit 2."""
+    """Entry point: run the CLI, turning bad input into one error line and exit 2.
+
+    Every error (a bad option value, an unknown option, a malformed file, a
+    setting out of range) is one ``error: ...`` line on stderr naming what is
+    wrong and what is allowed, with exit status 2; an interrupted command exits
+    with 130.  ``MECHSYNTH_DEBUG=1`` shows tracebacks instead.
+    """
     debug = bool(os.environ.get("MECHSYNTH_DEBUG"))
+    if not debug:
+        # numerical warnings are the problems' business (NaN/inf are values there),
+        # never the user's: none may reach the terminal.
+        warnings.simplefilter("ignore", RuntimeWarning)
     try:
         rc = cli.main(args=argv, prog_name="mechsynth", standalone_mode=False)
         if isinstance(rc, int):
@@ -506,22 +737,28 @@ def main(argv: list[str] | None = None) -> int:
         return 130
     except click.exceptions.Exit as e:
         return int(e.exit_code or 0)
+    except click.UsageError as e:
+        cmd = e.ctx.command_path if e.ctx is not None else "mechsynth"
+        click.echo(f"error: {_one_line(e.format_message())} (see '{cmd} --help')", err=True)
+        return 2
     except click.ClickException as e:
-        e.show()
-        return int(e.exit_code)
+        click.echo(f"error: {_one_line(e.format_message())}", err=True)
+        return 2
     except KeyboardInterrupt:
         click.echo("interrupted", err=True)
         return 130
     except (UserError, DesignError) as e:
         if debug:
             raise
-        click.echo(f"error: {e}", err=True)
+        click.echo(f"error: {_one_line(str(e))}", err=True)
         return 2
     except (ValueError, KeyError, OSError) as e:
         if debug:
             raise
         msg = e.args[0] if isinstance(e, KeyError) and e.args else str(e)
-        click.echo(f"error: {msg}", err=True)
+        if isinstance(e, OSError) and e.filename is not None:
+            msg = f"{e.filename}: {e.strerror or e}"
+        click.echo(f"error: {_one_line(msg)}", err=True)
         return 2
     return 0
 

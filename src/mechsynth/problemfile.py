@@ -22,7 +22,7 @@ Layout
 
     [targets]                 # path (required), knee (optional): one of
     points = [[x, y], ...]    #   inline points, or
-    csv = "points.csv"        #   a CSV file, relative to this file
+    csv = "points.csv"        #   a CSV file inside this file's folder (at most MAX_TARGETS rows)
     closed = "auto"           # path: "auto" | true | false
 
     [timing]                  # path only; default mode "free"
@@ -59,7 +59,7 @@ Layout
     max_evaluations = 200000
 
     [output]
-    dir = "runs/path"         # optional, relative to this file
+    dir = "out/path"          # optional, inside this file's folder
 
 Knee and biped files put the problem's keyword settings (those of
 :class:`~mechsynth.problems.knee.KneeProblem` /
@@ -69,6 +69,16 @@ length settings are given in ``[units].length`` and converted to the problem's
 own unit (knee: mm, biped: m); angle settings (radian tolerances) in
 ``[units].angle``; a setting whose name ends in ``_deg`` is in degrees by its
 name.
+
+Paths and sizes
+---------------
+Every path a file names resolves inside the file's own folder (symbolic links
+followed); an absolute path or one whose ``..`` leaves the folder is refused by
+name unless it lies inside a root the caller allows (``mechsynth run FILE.toml
+--allow-root DIR``).  Files larger than :data:`MAX_FILE_BYTES`, more than
+:data:`MAX_TARGETS` target points and coordinates beyond :data:`MAX_COORDINATE`
+are refused before any work; messages about a file's content echo at most a
+short, sanitised excerpt of it.
 
 CSV targets
 -----------
@@ -95,9 +105,10 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from .errors import UserError
+from .keywords import keyword_parameters
 from .problems.base import DesignError, Problem
 
 __all__ = [
@@ -115,6 +126,7 @@ __all__ = [
     "parse_timing",
     "path_problem",
     "read_targets_csv",
+    "unit_hint",
 ]
 
 #: problem types a file may name -> "module:Class".
@@ -133,6 +145,19 @@ ANGLE_UNITS: dict[str, float] = {"deg": math.pi / 180.0, "rad": 1.0}
 EXAMPLES: tuple[str, ...] = ("path", "knee", "biped")
 #: default algorithm of a file that names none.
 DEFAULT_ALGORITHM = "lshade"
+#: the most target points a problem takes (inline or CSV): a synthesis problem with
+#: free timing has one variable per target, and even prescribed timing gains
+#: nothing from more points than a curve's shape needs.
+MAX_TARGETS = 1000
+#: the largest problem file or CSV read (bytes), checked before reading it.
+MAX_FILE_BYTES = 2 * 1024 * 1024
+#: the largest coordinate magnitude accepted in targets, in the file's length unit
+#: (1 km in millimetres): beyond it a value is a typo or a unit mix-up, and its
+#: squares would lose every digit of the problem's own scale.
+MAX_COORDINATE = 1e6
+#: how many characters of a line from a file that is not a valid targets file an
+#: error message may echo (non-printable characters escaped).
+EXCERPT_CHARS = 24
 
 #: unit kind of the knee/biped settings converted from the file's units
 #: (a problem class may instead declare a ``setting_units`` class attribute).
@@ -211,9 +236,11 @@ class ProblemSpec:
 class _Ctx:
     """Where we are (file name and text) and how to say what is wrong."""
 
-    def __init__(self, source: str, text: str = "") -> None:
+    def __init__(self, source: str, text: str = "",
+                 allowed_roots: Sequence[str | Path] = ()) -> None:
         self.source = source
         self.lines = text.splitlines()
+        self.allowed_roots = tuple(Path(r).resolve() for r in allowed_roots)
 
     def line_of(self, path: Sequence[str]) -> int | None:
         """Best-effort 1-based line of the key ``path`` (``("bounds", "r1")``)."""
@@ -270,6 +297,27 @@ class _Ctx:
         return UserError(msg)
 
 
+def contained_path(ctx: _Ctx, path: Sequence[str], name: str, base: Path, what: str) -> Path:
+    """A path named by a problem file, resolved inside the file's folder.
+
+    Relative names resolve against ``base`` (the problem file's folder).  The
+    resolved path (symbolic links followed) must lie inside ``base`` or inside one
+    of the explicitly allowed roots (``--allow-root``); anything else, an absolute
+    path or ``..`` that leaves the folder, is refused by name before it is opened.
+    """
+    base_r = base.resolve()
+    target = (base / name).resolve()  # an absolute name replaces base
+    roots = (base_r, *ctx.allowed_roots)
+    if not any(target == r or target.is_relative_to(r) for r in roots):
+        allowed = f"a {what} inside {base_r}"
+        if ctx.allowed_roots:
+            allowed += " or inside " + ", ".join(map(str, ctx.allowed_roots))
+        else:
+            allowed += " (or name another folder with --allow-root DIR)"
+        raise ctx.fail(path, f"the {what} lies outside the problem file's folder", name, allowed)
+    return base / name if not Path(name).is_absolute() else Path(name)
+
+
 def _key(k: str) -> str:
     """A key as TOML would write it: bare if it can be, else quoted and escaped."""
     return k if re.fullmatch(r"[A-Za-z0-9_-]+", k) else json.dumps(k)
@@ -292,6 +340,19 @@ def _show(v: Any) -> str:
         return f"a list {s if len(s) <= 60 else s[:57] + '...'}"
     s = repr(v)
     return s if len(s) <= 60 else s[:57] + "..."
+
+
+def excerpt(text: str, limit: int = EXCERPT_CHARS) -> str:
+    """A short, printable excerpt of a line read from a file, quoted.
+
+    Messages about a file that may not be what the user meant to pass (a CSV
+    that is some other file) echo no more than ``limit`` characters of it, with
+    control and other non-printable characters escaped.
+    """
+    clean = "".join(ch if ch.isprintable() else ascii(ch)[1:-1] for ch in text)
+    if len(clean) > limit:
+        clean = clean[: limit - 1] + "…"
+    return repr(clean)
 
 
 def _type_name(v: Any) -> str:
@@ -401,6 +462,9 @@ def _interval(ctx: _Ctx, v: Any, path: Sequence[str], positive: bool = False) ->
         raise ctx.fail(path, f"min {lo:g} is not below max {hi:g}", v, allowed)
     if positive and lo <= 0.0:
         raise ctx.fail(path, f"a length bound must be positive, min is {lo:g}", v, allowed)
+    if max(abs(lo), abs(hi)) > MAX_COORDINATE:
+        raise ctx.fail(path, "a bound is out of range", v,
+                       f"{allowed}, each of magnitude <= {MAX_COORDINATE:g}")
     return [lo, hi]
 
 
@@ -475,7 +539,8 @@ def parse_targets_csv(
         raise UserError(f"{source}: unknown length unit {unit!r}; allowed: mm, m")
 
     def fail(line: int, what: str, found: Any, allowed: str) -> UserError:
-        return UserError(f"{source} line {line}: {what}; found {_show(found)}; allowed: {allowed}")
+        shown = excerpt(found) if isinstance(found, str) else _show(found)
+        return UserError(f"{source} line {line}: {what}; found {shown}; allowed: {allowed}")
 
     text = text.removeprefix("\ufeff")
     if "\x00" in text:
@@ -532,6 +597,11 @@ def parse_targets_csv(
             raise fail(first_no, "x and y columns have different units", first, "one unit")
         src_unit = ux or uy
         rows = body[1:]
+    if len(rows) > MAX_TARGETS:
+        raise UserError(
+            f"{source}: {len(rows)} target rows; allowed: at most {MAX_TARGETS} "
+            "(thin the points, e.g. every k-th row)"
+        )
     pts = np.empty((len(rows), 2))
     line_nos = []
     for r, (no, ln) in enumerate(rows):
@@ -552,6 +622,9 @@ def parse_targets_csv(
                 raise fail(no, f"non-numeric {col} value", s, "finite numbers")
             if not math.isfinite(v):
                 raise fail(no, f"{col} value is not finite", s, "finite numbers")
+            if abs(v) > MAX_COORDINATE:
+                raise fail(no, f"{col} value is out of range", s,
+                           f"|{col}| <= {MAX_COORDINATE:g} (in the file's length unit)")
             pts[r, 0 if col == "x" else 1] = v
         line_nos.append(no)
     if src_unit is not None and src_unit != unit:
@@ -587,7 +660,18 @@ def read_targets_csv(
     return parse_targets_csv(text, unit=unit, source=str(p), min_points=min_points)
 
 
-def _read_text(p: Path, what: str) -> str:
+def _read_text(p: Path, what: str, max_bytes: int = MAX_FILE_BYTES) -> str:
+    try:
+        size = p.stat().st_size
+    except FileNotFoundError:
+        raise UserError(f"{p}: {what} not found") from None
+    except OSError as e:
+        raise UserError(f"{p}: cannot read the {what}: {e.strerror or e}") from None
+    if p.is_file() and size > max_bytes:
+        raise UserError(
+            f"{p}: the {what} is {size / 1e6:.1f} MB; allowed: at most "
+            f"{max_bytes / 1e6:.1f} MB ({MAX_TARGETS} target points at most)"
+        )
     try:
         data = p.read_bytes()
     except FileNotFoundError:
@@ -687,21 +771,6 @@ def _algorithm_names() -> list[str]:
     return sorted(ALGORITHMS)
 
 
-def _signature_params(cls: type) -> tuple[dict[str, inspect.Parameter], bool]:
-    """Keyword parameters of ``cls.__init__`` and whether it takes ``**kwargs``."""
-    sig = inspect.signature(cls.__init__)
-    params = {}
-    var_kw = False
-    for n, p in sig.parameters.items():
-        if n == "self":
-            continue
-        if p.kind is p.VAR_KEYWORD:
-            var_kw = True
-        elif p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY):
-            params[n] = p
-    return params, var_kw
-
-
 def _check_by_default(ctx: _Ctx, v: Any, path: Sequence[str], default: Any) -> Any:
     """Type check of a passed-through setting from the type of its default value."""
     if default is inspect.Parameter.empty or default is None:
@@ -754,16 +823,23 @@ _CAUGHT = (ValueError, TypeError, DesignError, KeyError, IndexError, ArithmeticE
 
 # ====================================================== the file parser
 def parse_problem_text(
-    text: str, *, source: str = "<problem file>", base_dir: str | Path | None = None
+    text: str,
+    *,
+    source: str = "<problem file>",
+    base_dir: str | Path | None = None,
+    allowed_roots: Sequence[str | Path] = (),
 ) -> ProblemSpec:
     """Parse and validate problem-file text (relative paths resolved in ``base_dir``).
+
+    Every path the text names (``[targets].csv``, ``[output].dir``) must resolve
+    inside ``base_dir`` (default: the current folder) or one of ``allowed_roots``.
 
     Raises
     ------
     UserError
         On the first defect found (see the module docstring).
     """
-    ctx = _Ctx(source, text)
+    ctx = _Ctx(source, text, allowed_roots)
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
@@ -782,8 +858,10 @@ def parse_problem_text(
     return _build(ctx, data, base)
 
 
-def load_problem_file(path: str | Path) -> ProblemSpec:
+def load_problem_file(path: str | Path, allowed_roots: Sequence[str | Path] = ()) -> ProblemSpec:
     """Read, validate and build a problem file (``mechsynth run FILE.toml``).
+
+    Paths in the file resolve inside the file's folder (or ``allowed_roots``).
 
     Raises
     ------
@@ -792,7 +870,8 @@ def load_problem_file(path: str | Path) -> ProblemSpec:
     """
     p = Path(path)
     text = _read_text(p, "problem file")
-    spec = parse_problem_text(text, source=str(p), base_dir=p.parent)
+    spec = parse_problem_text(text, source=str(p), base_dir=p.parent,
+                              allowed_roots=allowed_roots)
     return replace(spec, source=p)
 
 
@@ -863,7 +942,7 @@ def _build(ctx: _Ctx, data: dict[str, Any], base: Path) -> ProblemSpec:
                 raise ctx.fail(
                     ("output", "dir"), "empty or invalid folder name", d, "a folder path"
                 )
-            out_dir = (base / d) if not Path(d).is_absolute() else Path(d)
+            out_dir = contained_path(ctx, ("output", "dir"), d, base, "output folder")
     return ProblemSpec(
         problem=problem,
         algorithm=alg_name,
@@ -901,6 +980,9 @@ def _targets_section(
         allowed = "an array of [x, y] number pairs"
         if not isinstance(raw, list):
             raise ctx.fail(path, f"expected an array, got a {_type_name(raw)}", raw, allowed)
+        if len(raw) > MAX_TARGETS:
+            raise ctx.fail(path, "too many target points", f"{len(raw)} points",
+                           f"at most {MAX_TARGETS}", show_found=True)
         pts = np.empty((len(raw), 2))
         for i, row in enumerate(raw):
             if not isinstance(row, list) or len(row) != 2 or not all(_is_num(v) for v in row):
@@ -909,14 +991,16 @@ def _targets_section(
                 )
             if not all(math.isfinite(float(v)) for v in row):
                 raise ctx.fail(path, f"point {i + 1} is not finite", row, allowed)
+            if not all(abs(float(v)) <= MAX_COORDINATE for v in row):
+                raise ctx.fail(path, f"point {i + 1} is out of range", row,
+                               f"|x|, |y| <= {MAX_COORDINATE:g} (in [units].length)")
             pts[i] = [float(row[0]), float(row[1])]
         check_points(ctx, pts, path, min_points)
     else:
         name = _string(ctx, tg["csv"], ("targets", "csv"))
         if not name.strip() or "\x00" in name:
             raise ctx.fail(("targets", "csv"), "empty or invalid file name", name, "a CSV path")
-        p = Path(name)
-        p = p if p.is_absolute() else base / p
+        p = contained_path(ctx, ("targets", "csv"), name, base, "CSV file")
         pts = read_targets_csv(p, unit=lunit, min_points=min_points)
     return pts, tg
 
@@ -1083,7 +1167,7 @@ def _generic_settings(
     base: Path,
     cls: type,
 ) -> dict[str, Any]:
-    params, _ = _signature_params(cls)
+    params, _ = keyword_parameters(cls)
     reserved = ("type", "mechanism", "title")
     passthrough = [k for k in params if k not in ("targets", "length_unit")]
     _keys(ctx, prob, ("problem",), (*reserved, *passthrough))
@@ -1142,7 +1226,7 @@ def _algorithm_section(ctx: _Ctx, alg: Any) -> tuple[str, dict[str, Any], int | 
     from .algorithms import algorithm_class
 
     acls = algorithm_class(name)
-    params, var_kw = _signature_params(acls)
+    params, var_kw = keyword_parameters(acls)
     if not var_kw:
         _keys(ctx, settings, ("algorithm", "settings"), tuple(params))
     for k, v in settings.items():
@@ -1208,6 +1292,35 @@ def path_problem(
         return FourBarPathProblem(pts, timing=tim, length_unit=unit, **settings)
     except _CAUGHT as e:
         raise UserError(f"{where}: {e}") from None
+
+
+#: target spans (largest of the x and y extents) that suggest the other length unit:
+#: a linkage larger than this many metres, or smaller than this many millimetres.
+UNIT_HINT_SPAN = {"m": 10.0, "mm": 1.0}
+
+
+def unit_hint(
+    targets: ArrayLike, unit: str, *, explicit: bool = True
+) -> str | None:
+    """A warning when the targets' size suggests the other length unit, else None.
+
+    Targets spanning more than :data:`UNIT_HINT_SPAN` ``["m"]`` metres are
+    probably millimetres; less than ``["mm"]`` millimetres, probably metres.
+    ``explicit`` says whether the user named the unit (the hint then only says
+    the size).
+    """
+    pts = np.asarray(targets, dtype=float).reshape(-1, 2)
+    span = float(max(np.ptp(pts[:, 0]), np.ptp(pts[:, 1])))
+    if unit == "m" and span > UNIT_HINT_SPAN["m"]:
+        other, what = "mm", "millimetres"
+    elif unit == "mm" and span < UNIT_HINT_SPAN["mm"]:
+        other, what = "m", "metres"
+    else:
+        return None
+    how = (f"pass --unit {other} (or name the unit in the CSV header, e.g. x_{other},y_{other})"
+           if not explicit else f"check [units].length = \"{other}\"")
+    return (f"the targets span {span:.4g} {unit}{' (the default unit)' if not explicit else ''}"
+            f"; if they are {what}, {how}")
 
 
 def example_names() -> tuple[str, ...]:

@@ -22,7 +22,7 @@ from . import __version__
 from .algorithms.base import Algorithm, Callback, OptimizeResult
 from .problems.base import Problem
 
-__all__ = ["RunResult", "evaluate_design", "jsonable", "run", "write_json"]
+__all__ = ["RunResult", "bounds_report", "evaluate_design", "jsonable", "run", "write_json"]
 
 SCHEMA = "mechsynth.result/1"
 
@@ -93,6 +93,8 @@ class RunResult:
     history: list[dict[str, float]] = field(default_factory=list)
     algorithm_extra: dict[str, Any] = field(default_factory=dict)
     length_unit: str = "m"
+    #: True when the user stopped the run (Ctrl-C): the design is the best found so far.
+    interrupted: bool = False
     version: str = __version__
     schema: str = SCHEMA
     environment: dict[str, str] = field(
@@ -163,11 +165,33 @@ def result_from(
     )
 
 
+def bounds_report(problem: Problem, x: np.ndarray) -> list[str]:
+    """The variables of ``x`` outside the problem's bounds, each as ``name = v > upper``."""
+    out = []
+    for name, v, lo, hi in zip(problem.variables, x, problem.lower, problem.upper, strict=True):
+        if v < lo:
+            out.append(f"{name} = {v:.6g} < {lo:.6g}")
+        elif v > hi:
+            out.append(f"{name} = {v:.6g} > {hi:.6g}")
+    return out
+
+
 def evaluate_design(problem: Problem, design: dict[str, Any]) -> dict[str, Any]:
-    """Evaluate one named design: objective, feasibility, metrics, constraints, report."""
+    """Evaluate one named design: objective, feasibility, metrics, constraints, report.
+
+    ``feasible`` means every constraint is met *and* the design lies within the
+    problem's bounds (a bound is a limit of the design space, e.g. seed 000's
+    link-length envelope); ``constraints_met`` and ``within_bounds`` say which.
+    """
     x = problem.design_vector(design)
     ev = problem.evaluate(x[None, :])
     rep = _describe(problem, x)
+    outside = bounds_report(problem, x)
+    within = not outside
+    constraints_met = bool(ev.feasible[0])
+    if outside:
+        rep.setdefault("notes", [])
+        rep["notes"] = [*rep["notes"], "outside the bounds: " + ", ".join(outside)]
     return jsonable(
         {
             "problem": problem.name,
@@ -175,10 +199,11 @@ def evaluate_design(problem: Problem, design: dict[str, Any]) -> dict[str, Any]:
             "version": __version__,
             "design": problem.design_dict(x),
             "objective": float(ev.f[0]),
-            "feasible": bool(ev.feasible[0]),
+            "feasible": constraints_met and within,
+            "constraints_met": constraints_met,
             "imaginary": bool(ev.is_imaginary[0]),
             "n_violated": int(ev.n_violated[0]),
-            "within_bounds": bool(np.all((x >= problem.lower) & (x <= problem.upper))),
+            "within_bounds": within,
             "metrics": rep.get("metrics", {}),
             "constraints": rep.get("constraints", []),
             "report": rep,

@@ -66,7 +66,10 @@ def get_algorithm(name: str, **settings: Any) -> Algorithm:
     ValueError
         For invalid settings (raised by the algorithm).
     """
+    from ..keywords import check_keywords
+
     cls = algorithm_class(name)
+    check_keywords(cls, settings, f"algorithm '{name}'")
     try:
         return cls(**settings)
     except TypeError as err:  # unknown or missing setting names

@@ -168,6 +168,23 @@ class Tracker:
         ):
             self.message = "stopped by callback"
 
+    def poll(self, nfev: int = 0, phase: str = "polish") -> bool:
+        """Ask the callback between generations (e.g. during a polish); True: stop now.
+
+        The callback gets the last generation's record with ``nfev`` raised by
+        the evaluations done since (``nfev``) and ``phase`` set; if it asks to stop,
+        :attr:`message` says so.
+        """
+        if self.callback is None:
+            return False
+        rec = dict(self.history[-1]) if self.history else {"gen": self.gen, "best_f": np.nan}
+        rec.update(nfev=self.nfev + nfev, phase=phase, elapsed=self.elapsed(),
+                   termination=self.termination)
+        if self.callback(rec):
+            self.message = "stopped by callback"
+            return True
+        return False
+
     def done(self) -> bool:
         """True when a termination criterion is met (sets :attr:`message`)."""
         t = self.termination

@@ -765,6 +765,7 @@ class LShade(Algorithm):
                     rule=judge,
                     max_time=p_time,
                     start=ev_best,
+                    should_stop=tracker.poll if callback is not None else None,
                 )
                 tracker.nfev += pres.nfev
                 polish_info = pres.summary()

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import time
 import warnings
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, Literal
 
@@ -130,8 +131,10 @@ class _Model:
         central: bool,
         margin: float,
         periodic: NDArray[np.bool_] | None = None,
+        should_stop: Callable[[int], bool] | None = None,
     ) -> None:
         self.problem = problem
+        self.should_stop = should_stop
         self.rule = rule
         lo = np.asarray(problem.lower, dtype=float)
         hi = np.asarray(problem.upper, dtype=float)
@@ -199,6 +202,8 @@ class _Model:
             raise _Stop(f"evaluation budget spent ({self.nfev} of {self.max_evaluations})")
         if self.deadline is not None and time.perf_counter() >= self.deadline:
             raise _Stop("time limit reached")
+        if self.should_stop is not None and self.should_stop(self.nfev):
+            raise _Stop("stopped by callback")
         X = self.to_x(Z)
         ev = self.problem.evaluate(X)
         self.nfev += n
@@ -343,9 +348,18 @@ def _solve(
     maxiter: int,
     callback: Any,
 ) -> Any:
-    """One :func:`scipy.optimize.minimize` run on the scaled model."""
+    """One :func:`scipy.optimize.minimize` run on the scaled model.
+
+    BLAS is held to one thread for the run: SLSQP's small matrix products give
+    different last bits with one and with several OpenBLAS threads, which would
+    make a run depend on the machine's core count (the problems here have at
+    most a few dozen variables, where one thread is also the fastest).
+    """
+    from threadpoolctl import threadpool_limits
+
     bounds = Bounds(model.zlo, model.zhi)
-    with warnings.catch_warnings(), np.errstate(all="ignore"):
+    with warnings.catch_warnings(), np.errstate(all="ignore"), \
+            threadpool_limits(limits=1, user_api="blas"):
         warnings.simplefilter("ignore")
         if method == "SLSQP":
             cons: list[Any] = (
@@ -403,6 +417,7 @@ def polish(
     max_time: float | None = None,
     start: Evaluation | None = None,
     periodic: ArrayLike | None = None,
+    should_stop: Callable[[int], bool] | None = None,
 ) -> PolishResult:
     """Polish ``x0`` with a gradient-based local solver, never returning a worse point.
 
@@ -458,6 +473,10 @@ def polish(
         wrapped back into the box, so a bound of such a variable never stops
         the solver.  Default: the problem's optional ``periodic`` attribute
         (none when it has none).
+    should_stop : callable, optional
+        Called with the evaluations used so far before each evaluation; True
+        ends the polish there (with the best point so far), e.g. when the user
+        interrupts a run.
 
     Returns
     -------
@@ -513,7 +532,8 @@ def polish(
                 f"polish: periodic must be a boolean mask of shape {lo.shape}, "
                 f"got {per.dtype} {per.shape}"
             )
-    model = _Model(problem, rule, max_evaluations, max_time, fd_step, central, margin, per)
+    model = _Model(problem, rule, max_evaluations, max_time, fd_step, central, margin, per,
+                   should_stop)
     z0 = model.to_z(x0)
     x0c = model.to_x(z0[None, :])[0]
 

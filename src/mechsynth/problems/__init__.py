@@ -24,8 +24,15 @@ def get_problem(name: str, **settings: Any) -> Problem:
     ------
     KeyError
         For an unknown problem name (the message lists the known ones).
+    ValueError
+        For an unknown or missing setting name (the message lists the allowed
+        ones), or invalid settings (raised by the problem).
     """
     if name not in PROBLEMS:
         raise KeyError(f"unknown problem '{name}'; known problems: {', '.join(sorted(PROBLEMS))}")
+    from ..keywords import check_keywords
+
     mod, cls = PROBLEMS[name].split(":")
-    return getattr(import_module(mod), cls)(**settings)
+    klass = getattr(import_module(mod), cls)
+    check_keywords(klass, settings, f"problem '{name}'")
+    return klass(**settings)

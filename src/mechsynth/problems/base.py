@@ -20,13 +20,44 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..evaluation import Evaluation
 
-__all__ = ["Constraint", "DesignError", "Problem"]
+__all__ = ["MAX_MAGNITUDE", "Constraint", "DesignError", "Problem", "finite_setting"]
 
 ConstraintKind = Literal["imaginary", "infeasible"]
 
 
 class DesignError(ValueError):
     """A design (vector or named mapping) that does not fit the problem."""
+
+
+#: the largest magnitude a length, coordinate or bound may have, in the problem's
+#: own unit (1 km in millimetres): beyond it a value is a typo or a unit mix-up,
+#: and its squares (every loop solve squares lengths) would overflow or lose the
+#: problem's own digits.
+MAX_MAGNITUDE = 1e6
+
+
+def finite_setting(problem: str, name: str, value: Any, *, positive: bool = False,
+                   max_magnitude: float | None = MAX_MAGNITUDE) -> float:
+    """A numeric setting checked to be finite (positive) and of sane size.
+
+    Raises
+    ------
+    ValueError
+        Naming the problem, the setting, what was found and what is allowed.
+    """
+    allowed = "a positive number" if positive else "a finite number"
+    if max_magnitude is not None:
+        allowed += f" of magnitude <= {max_magnitude:g}"
+    if isinstance(value, bool | np.bool_) or not isinstance(
+        value, int | float | np.integer | np.floating
+    ):
+        raise ValueError(f"{problem}: setting '{name}' must be {allowed}, got {value!r}")
+    v = float(value)
+    if not math.isfinite(v) or (positive and v <= 0.0) or (
+        max_magnitude is not None and abs(v) > max_magnitude
+    ):
+        raise ValueError(f"{problem}: setting '{name}' must be {allowed}, got {value!r}")
+    return v
 
 
 @dataclass(frozen=True)
@@ -75,6 +106,11 @@ class Problem(ABC):
     def dim(self) -> int:
         """Number of design variables."""
         return len(self.variables)
+
+    @property
+    def bounds(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """The search box ``(lower, upper)``, two arrays of shape (d,)."""
+        return np.asarray(self.lower, dtype=float), np.asarray(self.upper, dtype=float)
 
     @property
     def imaginary_mask(self) -> NDArray[np.bool_]:
@@ -198,6 +234,11 @@ class Problem(ABC):
                 raise DesignError(f"{where}: variable '{k}' must be a number, got {v!r}")
             if not math.isfinite(float(v)):
                 raise DesignError(f"{where}: variable '{k}' must be finite, got {v!r}")
+            if abs(float(v)) > MAX_MAGNITUDE:
+                raise DesignError(
+                    f"{where}: variable '{k}' = {v!r} is out of range; allowed: magnitude "
+                    f"<= {MAX_MAGNITUDE:g} ({self.length_unit} for lengths)"
+                )
             out[i] = float(v)
         return out
 

@@ -67,7 +67,7 @@ from ..kinematics.legs import (
     eightbar_core,
     eightbar_pose,
 )
-from .base import Constraint, DesignError, Problem
+from .base import Constraint, DesignError, Problem, finite_setting
 from .biped_data import TABLE4_J_BEST, TABLE5, TABLE6, TABLE6_CASE7_L8_AS_PRINTED
 
 __all__ = ["BipedProblem", "desired_trajectory", "table6_design", "verify_published"]
@@ -1004,20 +1004,11 @@ def _accept(
 
 # --------------------------------------------------------------- validation
 def _finite(name: str, v: Any) -> float:
-    if (
-        isinstance(v, bool | np.bool_)
-        or not isinstance(v, int | float | np.integer | np.floating)
-        or not math.isfinite(float(v))
-    ):
-        raise ValueError(f"{name} must be a finite number, got {v!r}")
-    return float(v)
+    return finite_setting("biped", name, v)
 
 
 def _positive(name: str, v: Any) -> float:
-    f = _finite(name, v)
-    if f <= 0.0:
-        raise ValueError(f"{name} must be > 0, got {v!r}")
-    return f
+    return finite_setting("biped", name, v, positive=True)
 
 
 def _count(name: str, v: Any, lo: int) -> int:

@@ -138,7 +138,7 @@ from ..kinematics.watt1 import (
     watt1_cycle,
     watt1_pose,
 )
-from .base import Constraint, Problem
+from .base import Constraint, Problem, finite_setting
 from .knee_data import TABLE1_TARGETS, TABLE4_DESIGN, TABLE4_NOTES, TABLE4_PRINTED, TABLE5_POINTS
 
 __all__ = [
@@ -247,12 +247,7 @@ def _as_targets(targets: Any) -> NDArray[np.complex128]:
 
 
 def _positive(name: str, value: Any) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise ValueError(f"knee: setting '{name}' must be a positive number, got {value!r}")
-    v = float(value)
-    if not (math.isfinite(v) and v > 0.0):
-        raise ValueError(f"knee: setting '{name}' must be a positive finite number, got {value!r}")
-    return v
+    return finite_setting("knee", name, value, positive=True)
 
 
 def _circuit(name: str, value: Any) -> int:
@@ -1299,6 +1294,14 @@ def verify_published(problem: KneeProblem | None = None) -> dict[str, Any]:
         {**design, **{f"theta2_{i + 1}": float(t % TWO_PI) for i, t in enumerate(th_icr)}}
     )
     report = prob.constraint_report(xvec)
+    # the paper's reading: points 1 and 6 are the inactive-joint positions (A, B, E
+    # collinear), points 2-5 the closest ICR: the report a reader should compare with
+    th_paper = th_icr.copy()
+    if par and anti:
+        th_paper[0], th_paper[-1] = par[0]["theta2"], anti[0]["theta2"]
+    report_inactive = prob.constraint_report(prob.design_vector(
+        {**design, **{f"theta2_{i + 1}": float(t % TWO_PI) for i, t in enumerate(th_paper)}}
+    ))
 
     # eq. 19 and the printed error
     sq5 = float(np.sum(np.abs(t5 - targets) ** 2))
@@ -1343,6 +1346,8 @@ def verify_published(problem: KneeProblem | None = None) -> dict[str, Any]:
         "flexion_at_inactive_joints": flex_at_inactive,
         "flexion_at_closest_icr": flex_at_icr,
         "constraint_report_at_closest_icr": report,
+        "constraint_report_at_inactive_joints": report_inactive,
+        "inactive_joint_crank_angles": [float(th_paper[0]), float(th_paper[-1])],
         "table5_sum_sq_mm2": sq5,
         "table5_rms_mm": math.sqrt(sq5 / N_POINTS),
         "table5_eq19": e19,

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -23,8 +23,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
-from matplotlib.animation import FuncAnimation, PillowWriter
 from matplotlib.patches import Polygon
+from PIL import Image
 
 __all__ = ["animate"]
 
@@ -120,6 +120,7 @@ def animate(
     fps: int = 30,
     title: str | None = None,
     targets: Sequence[Any] | None = None,
+    progress: Callable[[int, int], None] | None = None,
 ) -> Path:
     """Write the animation of one design's motion cycle as a GIF.
 
@@ -140,6 +141,8 @@ def animate(
         Precision points to mark (e.g. a result's
         ``report["points"]["targets"]``); entries that are None or not finite
         are skipped.
+    progress : callable, optional
+        Called as ``progress(done, total)`` after each frame is drawn.
 
     Returns
     -------
@@ -257,9 +260,31 @@ def animate(
             label.set_text(text)
             return [*tri_art, *link_art, joint_art, trace_art, point_art, label]
 
-        anim = FuncAnimation(fig, update, frames=n, interval=1000.0 / fps, blit=False,
-                             repeat=False)
-        anim.save(str(path), writer=PillowWriter(fps=int(fps)))
+        # blitting: the static part (axes, grid, ticks, targets, pivots, legend) is
+        # rendered once; each frame restores it and draws only the moving artists
+        # into the same Agg buffer, which goes straight to Pillow (no re-layout of
+        # the axes per frame: ~10x faster than FuncAnimation's full redraws).
+        moving = [*tri_art, *link_art, joint_art, trace_art, point_art, label]
+        for art in moving:
+            art.set_animated(True)
+        canvas = fig.canvas
+        canvas.draw()
+        background = canvas.copy_from_bbox(fig.bbox)
+        images = []
+        palette: Image.Image | None = None
+        for i in range(n):
+            update(i)
+            canvas.restore_region(background)
+            for art in moving:
+                ax.draw_artist(art)
+            rgb = Image.fromarray(np.asarray(canvas.buffer_rgba())[..., :3].copy())
+            if palette is None:  # one palette for every frame (same colours throughout)
+                palette = rgb.quantize(colors=128, method=Image.Quantize.MEDIANCUT)
+            images.append(rgb.quantize(palette=palette, dither=Image.Dither.NONE))
+            if progress is not None:
+                progress(i + 1, n)
+        images[0].save(path, save_all=True, append_images=images[1:], loop=0,
+                       duration=max(round(1000.0 / fps), 10), optimize=False)
     finally:
         plt.close(fig)
     return path

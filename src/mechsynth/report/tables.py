@@ -83,7 +83,7 @@ def print_points(console: Console, report: Mapping[str, Any], unit: str) -> None
 
 
 def print_constraints(console: Console, constraints: Sequence[Mapping[str, Any]],
-                      only_violated: bool = False) -> None:
+                      only_violated: bool = False, title: str | None = None) -> None:
     """Each constraint: its value (g <= 0 met), kind, source, met or not."""
     rows = []
     for c in constraints:
@@ -92,7 +92,8 @@ def print_constraints(console: Console, constraints: Sequence[Mapping[str, Any]]
         rows.append([c["name"], c.get("kind", ""), c.get("equation", ""), c.get("value"),
                      "met" if c.get("met") else "VIOLATED"])
     n_bad = sum(1 for c in constraints if not c.get("met"))
-    title = f"Constraints (g <= 0 met): {len(constraints) - n_bad} met, {n_bad} violated"
+    counts = f"{len(constraints) - n_bad} met, {n_bad} violated"
+    title = f"{title}: {counts}" if title else f"Constraints (g <= 0 met): {counts}"
     t = Table(title=title, title_justify="left", header_style="bold")
     for col in ("constraint", "kind", "source", "g", "status"):
         t.add_column(col, justify="right" if col == "g" else "left")
@@ -122,8 +123,14 @@ def print_result(console: Console, res: Mapping[str, Any], constraints: str = "a
     if "evaluations" in res:
         head += [("evaluations", res.get("evaluations")), ("generations", res.get("generations")),
                  ("wall time [s]", res.get("wall_time")), ("stopped", res.get("message"))]
+    if "constraints_met" in res:
+        head.append(("constraints met", res.get("constraints_met")))
     if "within_bounds" in res:
         head.append(("within bounds", res.get("within_bounds")))
+    if res.get("interrupted"):
+        head.append(("interrupted", True))
+    if unit:
+        head.append(("length unit", unit))
     console.print(table_from_rows("Result", ["", "value"], head))
     design = res.get("design", {})
     console.print(table_from_rows("Design", ["variable", "value"], list(design.items())))

@@ -48,8 +48,14 @@ def print_verify_knee(console: Console, d: Mapping[str, Any]) -> None:
     for c in d.get("collinear_crank_angles", []):
         summary.append((f"A, B, E collinear ({c['kind']}) at θ2 [rad]", c["theta2"]))
     console.print(table_from_rows("What the published numbers say", ["", "value"], summary))
-    if d.get("constraint_report_at_closest_icr"):
-        print_constraints(console, d["constraint_report_at_closest_icr"], only_violated=True)
+    rep = d.get("constraint_report_at_inactive_joints")
+    if rep:
+        t1, t6 = d.get("inactive_joint_crank_angles") or (None, None)
+        print_constraints(
+            console, rep, only_violated=True,
+            title=(f"Constraints violated with points 1 and 6 at the inactive-joint crank angles "
+                   f"(θ2 = {fmt(t1, 5)}, {fmt(t6, 5)} rad, A, B, E collinear) and points 2–5 "
+                   "at the closest ICR"))
     console.print(f"[bold]Conclusion:[/bold] {escape(d['conclusion'])}")
 
 

@@ -7,6 +7,7 @@ main CLI group registers.  Bad input raises :class:`~mechsynth.errors.UserError`
 
 from __future__ import annotations
 
+import contextlib
 import inspect
 import json
 import os
@@ -134,7 +135,7 @@ class StudyProgress:
 @click.option("--root-seed", type=click.IntRange(min=0), help="Root seed (overrides).")
 @click.option("--population", type=click.IntRange(min=1),
               help="Population size of every algorithm (overrides; a different study).")
-@click.option("--generations", type=click.IntRange(min=0),
+@click.option("--generations", type=click.IntRange(min=1),
               help="Generation limit of every algorithm (overrides; a different study).")
 @click.option("--set", "sets", multiple=True, metavar="KEY=VALUE",
               help="Override a setting: algorithm.KEY=V, problem.KEY=V, seeds=N, root_seed=N "
@@ -182,14 +183,25 @@ def study_command(source: str, out: str | None, resume: bool,
     if dry_run:
         _print_plan(console, spec, out_dir)
         return
+    from ..outputs import prepare_output_dir
     from .runner import open_store
     from .store import DEFAULT_NAME
 
     db = out_dir / DEFAULT_NAME
+    dir_existed, db_existed = out_dir.exists(), db.exists()
+    prepare_output_dir(out_dir, force=True)  # created and writable before any work
     # the store rules (another study, runs stored without --resume) before any worker starts
-    with closing(open_store(spec, db, resume)) as st:
-        done = len(st.done())
-    executor = make_executor(serial=serial, workers=workers, dask=dask_address)
+    try:
+        with closing(open_store(spec, db, resume)) as st:
+            done = len(st.done())
+    except BaseException:
+        _discard_new(out_dir, db, dir_existed, db_existed, spec)
+        raise
+    try:
+        executor = make_executor(serial=serial, workers=workers, dask=dask_address)
+    except BaseException:
+        _discard_new(out_dir, db, dir_existed, db_existed, spec)
+        raise
     progress: StudyProgress | None = None
     err_console = _console(stderr=True, quiet=quiet)
     outcome = None
@@ -228,6 +240,8 @@ def study_command(source: str, out: str | None, resume: bool,
         if progress is not None:
             progress.close()
             progress = None
+        if _discard_new(out_dir, db, dir_existed, db_existed, spec):
+            raise UserError(f"{e}; nothing was stored or left behind") from None
         raise UserError(f"{e}; {_count(out_dir, spec)} of {spec.n_runs} run(s) stored; "
                         "run again with --resume to finish") from None
     finally:
@@ -249,6 +263,28 @@ def study_command(source: str, out: str | None, resume: bool,
     written = [files.markdown, files.cells_csv, files.runs_csv]
     written += [p for p in (files.boxplot, files.published_csv) if p is not None]
     console.print("wrote " + ", ".join(str(p) for p in written))
+
+
+def _discard_new(out_dir: Path, db: Path, dir_existed: bool, db_existed: bool,
+                 spec: StudySpec) -> bool:
+    """Remove a store (and folder) this command created if no run got into it.
+
+    A study that fails to start (an unreachable Dask scheduler, a refused store)
+    leaves nothing behind.  Returns True if it removed the store.
+    """
+    if db_existed or not db.exists():
+        return False
+    try:
+        if _count(out_dir, spec) > 0:
+            return False
+    except Exception:  # an unreadable store is not ours to judge
+        return False
+    for suffix in ("", "-wal", "-shm", "-journal"):
+        Path(f"{db}{suffix}").unlink(missing_ok=True)
+    if not dir_existed:
+        with contextlib.suppress(OSError):
+            out_dir.rmdir()  # only if empty
+    return True
 
 
 def _best(db: Path, spec: StudySpec) -> float | None:

@@ -54,8 +54,14 @@ class StudyOutcome:
 
 
 def output_dir(spec: StudySpec, out: str | Path | None = None) -> Path:
-    """The study's output folder: ``out``, else the spec's ``out``, else ``./<name>``."""
-    return Path(out or spec.out or spec.name)
+    """The study's output folder: ``out``, else the spec's ``out``, else ``out/<name>``.
+
+    ``out/`` is the one default place of every command's output
+    (:data:`mechsynth.outputs.DEFAULT_ROOT`).
+    """
+    from ..outputs import DEFAULT_ROOT
+
+    return Path(out or spec.out or DEFAULT_ROOT / spec.name)
 
 
 def plan_tasks(spec: StudySpec) -> list[RunTask]:
