@@ -1,0 +1,873 @@
+"""Compile a :class:`~mechsynth.kinematics.linkage.Linkage` into a vectorised program.
+
+:func:`compile_linkage` runs once per description: it checks that every link is
+rigid under its joints' placements, orders the placements (a topological order
+of their dependencies), checks the mobility by Gruebler's count and returns a
+:class:`Program`.  A program evaluates whole populations at once::
+
+    program = compile_linkage(linkage)          # or linkage.compile()
+    motion = program(X, q)                      # X (n, d), q (n, p) or (p,)
+    motion.x["C"], motion.point("P")            # (n, p)
+    motion.radicand["C"], motion.assembled      # assembly margins
+    motion.transmission_angle("C"), motion.link_angle("coupler")
+    motion.velocity("P"), motion.angular_velocity("coupler")
+    motion.instant_centre("coupler")            # relative to the ground
+
+Inside, arrays are laid out (positions, designs) with the designs on the
+contiguous axis (per-design constants broadcast along long inner loops); every
+output is a (designs, positions) view of them.  Nothing loops over designs or
+positions in Python: one Python loop runs over the placement steps.  Velocities,
+transmission and link angles and instant centres are computed only when asked
+for, from the stored positions.  No warning escapes: non-assembled positions are
+NaN with a negative radicand, singular velocities inf/NaN.
+
+Gruebler's count: ``M = 3(n − 1) − 2·j1 − j_slot`` with ``n`` the links, a joint
+listed in ``k`` links counting ``k − 1`` pin joints, except that the listing of
+an RRP joint (or the linear input) in its guide link is a pin-in-slot contact
+(one DOF) instead of a pin (two).  A program needs ``M = 1`` and one input.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from . import dyads
+from .linkage import (
+    RRP,
+    RRR,
+    Crank,
+    Ground,
+    GroundPolar,
+    Joint,
+    Linkage,
+    LinkageError,
+    Ref,
+    Rigid,
+    Slider,
+)
+from .loops import cos_sin
+
+__all__ = ["Motion", "Program", "ProgramVariable", "compile_linkage"]
+
+FloatArray = NDArray[np.float64]
+_QUIET = {"invalid": "ignore", "divide": "ignore", "over": "ignore"}
+
+
+@dataclass(frozen=True)
+class ProgramVariable:
+    """A variable as the program sees it.
+
+    Attributes
+    ----------
+    name, kind : str
+    lower, upper : float or None
+        Default bounds (None for a fixed or shared variable).
+    value : float or None
+        The fixed value, or None.
+    default : float or None
+        The working design's value.
+    period : float or None
+        2π for an angle.
+    column : int or None
+        Its column of ``X`` (a shared variable has its target's column; a fixed
+        one None).
+    same_as : str or None
+    """
+
+    name: str
+    kind: str
+    lower: float | None
+    upper: float | None
+    value: float | None
+    default: float | None
+    period: float | None
+    column: int | None
+    same_as: str | None
+
+
+# ---------------------------------------------------------------- call state
+class _State:
+    """Positions (x, y), radicands and step data of one evaluation, layout (p, n)."""
+
+    __slots__ = ("aux", "n", "p", "pos", "q", "rad", "vals", "vel")
+
+    def __init__(self, vals: list[Any], q: FloatArray, n: int, p: int) -> None:
+        self.vals = vals
+        self.q = q
+        self.n = n
+        self.p = p
+        self.pos: dict[str, tuple[Any, Any]] = {}
+        self.rad: dict[str, Any] = {}
+        self.aux: dict[str, Any] = {}
+        self.vel: dict[str, tuple[Any, Any] | None] | None = None
+
+    def val(self, ref: tuple[int, Any]) -> Any:
+        return ref[1] if ref[0] == 0 else self.vals[ref[1]]
+
+
+class _Step:
+    name: str
+
+    def place(self, st: _State) -> None:  # pragma: no cover - interface
+        raise NotImplementedError
+
+    def velocity(self, st: _State, vel: dict[str, Any]) -> None:
+        vel[self.name] = None
+
+
+class _GroundStep(_Step):
+    def __init__(self, name: str, x: tuple[int, Any], y: tuple[int, Any]) -> None:
+        self.name, self.x, self.y = name, x, y
+
+    def place(self, st: _State) -> None:
+        st.pos[self.name] = (st.val(self.x), st.val(self.y))
+
+
+class _GroundPolarStep(_Step):
+    def __init__(self, name: str, origin: str, length: tuple[int, Any],
+                 angle: tuple[int, Any]) -> None:
+        self.name, self.origin, self.length, self.angle = name, origin, length, angle
+
+    def place(self, st: _State) -> None:
+        ox, oy = st.pos[self.origin]
+        c, s = cos_sin(st.val(self.angle))
+        r = st.val(self.length)
+        st.pos[self.name] = (ox + r * c, oy + r * s)
+
+
+class _CrankStep(_Step):
+    def __init__(self, name: str, pivot: str, length: tuple[int, Any],
+                 phase: tuple[int, Any]) -> None:
+        self.name, self.pivot, self.length, self.phase = name, pivot, length, phase
+
+    def place(self, st: _State) -> None:
+        phase = st.val(self.phase)
+        q = st.q
+        if not (self.phase[0] == 0 and phase == 0.0):
+            q = np.add(q, phase)
+        st.pos[self.name] = dyads.crank(st.pos[self.pivot], st.val(self.length), q)
+
+    def velocity(self, st: _State, vel: dict[str, Any]) -> None:
+        vel[self.name] = dyads.crank_velocity(st.pos[self.name], st.pos[self.pivot])
+
+
+class _SliderStep(_Step):
+    def __init__(self, name: str, through: str, angle: tuple[int, Any]) -> None:
+        self.name, self.through, self.angle = name, through, angle
+
+    def place(self, st: _State) -> None:
+        u = cos_sin(st.val(self.angle))
+        st.aux[self.name] = u
+        st.pos[self.name] = dyads.slider(st.pos[self.through], u, st.q)
+
+    def velocity(self, st: _State, vel: dict[str, Any]) -> None:
+        vel[self.name] = dyads.slider_velocity(st.aux[self.name])
+
+
+class _RRRStep(_Step):
+    def __init__(self, name: str, p1: str, p2: str, l1: tuple[int, Any], l2: tuple[int, Any],
+                 sign: tuple[int, Any]) -> None:
+        self.name, self.p1, self.p2, self.l1, self.l2, self.sign = name, p1, p2, l1, l2, sign
+
+    def place(self, st: _State) -> None:
+        x, y, rad = dyads.rrr(st.pos[self.p1], st.pos[self.p2], st.val(self.l1),
+                              st.val(self.l2), st.val(self.sign))
+        st.pos[self.name] = (x, y)
+        st.rad[self.name] = rad
+
+    def velocity(self, st: _State, vel: dict[str, Any]) -> None:
+        vel[self.name] = _none_if_zero(dyads.rrr_velocity(
+            st.pos[self.name], st.pos[self.p1], st.pos[self.p2], vel[self.p1], vel[self.p2]),
+            vel[self.p1], vel[self.p2])
+
+
+def _none_if_zero(v: Any, *parents: Any) -> Any:
+    return None if all(p is None for p in parents) else v
+
+
+class _RRPStep(_Step):
+    def __init__(self, name: str, origin: str, length: tuple[int, Any], through: str,
+                 angle: tuple[int, Any] | None, along: str | None,
+                 sign: tuple[int, Any]) -> None:
+        self.name, self.origin, self.length = name, origin, length
+        self.through, self.angle, self.along, self.sign = through, angle, along, sign
+
+    def _direction(self, st: _State) -> tuple[Any, Any]:
+        if self.along is None:
+            return cos_sin(st.val(self.angle))  # type: ignore[arg-type]
+        (ox, oy), (ex, ey) = st.pos[self.through], st.pos[self.along]
+        with np.errstate(**_QUIET):
+            dx = np.subtract(ex, ox)
+            dy = np.subtract(ey, oy)
+            inv = 1.0 / np.sqrt(dx * dx + dy * dy)
+            dx *= inv
+            dy *= inv
+            if self.angle is not None:
+                c, s = cos_sin(st.val(self.angle))
+                dx, dy = dx * c - dy * s, dx * s + dy * c
+        return dx, dy
+
+    def place(self, st: _State) -> None:
+        u = self._direction(st)
+        st.aux[self.name] = u
+        x, y, rad = dyads.rrp(st.pos[self.origin], st.val(self.length), st.pos[self.through], u,
+                              st.val(self.sign))
+        st.pos[self.name] = (x, y)
+        st.rad[self.name] = rad
+
+    def velocity(self, st: _State, vel: dict[str, Any]) -> None:
+        vt = vel[self.through]
+        omega = None
+        parents = [vel[self.origin], vt]
+        if self.along is not None:
+            va = vel[self.along]
+            parents.append(va)
+            if not (vt is None and va is None):
+                omega = dyads.angular_velocity(st.pos[self.through], st.pos[self.along], vt, va)
+        vel[self.name] = _none_if_zero(dyads.rrp_velocity(
+            st.pos[self.name], st.pos[self.origin], st.pos[self.through], st.aux[self.name],
+            vel[self.origin], vt, omega), *parents)
+
+
+class _RigidStep(_Step):
+    def __init__(self, name: str, frame: tuple[str, str], form: str, a: tuple[int, Any],
+                 b: tuple[int, Any], sign: tuple[int, Any],
+                 frame_length: tuple[int, Any] | str | None) -> None:
+        self.name, self.frame, self.form, self.a, self.b = name, frame, form, a, b
+        self.sign, self.frame_length = sign, frame_length
+
+    def _frame(self, st: _State) -> Any:
+        fl = self.frame_length
+        if fl is None:
+            return None
+        if fl == "ground":  # both frame joints are ground pivots: per design
+            (x1, y1), (x2, y2) = st.pos[self.frame[0]], st.pos[self.frame[1]]
+            dx = np.subtract(x2, x1)
+            dy = np.subtract(y2, y1)
+            return np.sqrt(dx * dx + dy * dy)
+        return st.val(fl)  # type: ignore[arg-type]
+
+    def place(self, st: _State) -> None:
+        j1, j2 = st.pos[self.frame[0]], st.pos[self.frame[1]]
+        L = self._frame(st)
+        st.aux[self.name] = L
+        a, b = st.val(self.a), st.val(self.b)
+        if self.form == "coords":
+            st.pos[self.name] = dyads.coords(j1, j2, a, b, L)
+        elif self.form == "polar":
+            st.pos[self.name] = dyads.polar(j1, j2, a, b, L)
+        else:
+            x, y, rad = dyads.triangle(j1, j2, a, b, st.val(self.sign), L)
+            st.pos[self.name] = (x, y)
+            st.rad[self.name] = rad
+
+    def velocity(self, st: _State, vel: dict[str, Any]) -> None:
+        v1, v2 = vel[self.frame[0]], vel[self.frame[1]]
+        if v1 is None and v2 is None:
+            vel[self.name] = None
+            return
+        L = st.aux[self.name]
+        vel[self.name] = dyads.rigid_velocity(
+            st.pos[self.name], st.pos[self.frame[0]], st.pos[self.frame[1]], v1, v2,
+            None if L is None else L * L)
+
+
+# -------------------------------------------------------------------- results
+class _Views(Mapping[str, FloatArray]):
+    """Read-only mapping of internal (p, n) arrays as (n, p) views."""
+
+    def __init__(self, data: Mapping[str, Any], shape: tuple[int, int],
+                 names: tuple[str, ...] | None = None) -> None:
+        self._data = data
+        self._shape = shape
+        self._names = tuple(data) if names is None else names
+
+    def __getitem__(self, key: str) -> FloatArray:
+        if key not in self._names:
+            raise KeyError(f"{key!r} (known: {', '.join(self._names)})")
+        return _out(self._data[key], self._shape)
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._names)
+
+    def __len__(self) -> int:
+        return len(self._names)
+
+
+def _out(a: Any, shape: tuple[int, int]) -> FloatArray:
+    """An internal (p, n)-broadcastable array as an (n, p) view."""
+    return np.broadcast_to(np.asarray(a, dtype=float), shape).T
+
+
+class Motion:
+    """One evaluation of a :class:`Program`: every output is an array (n, p).
+
+    Attributes
+    ----------
+    x, y : Mapping[str, ndarray]
+        Every joint's coordinates (views; ground joints broadcast).
+    radicand : Mapping[str, ndarray]
+        Each placement's assembly margin (RRR, RRP and triangle joints): ``>= 0``
+        assembles, negative where it does not (the joint is then NaN).
+    """
+
+    def __init__(self, program: Program, st: _State) -> None:
+        self.program = program
+        self._st = st
+        self._shape = (st.p, st.n)
+        self.x = _Views({k: v[0] for k, v in st.pos.items()}, self._shape, program.joints)
+        self.y = _Views({k: v[1] for k, v in st.pos.items()}, self._shape, program.joints)
+        self.radicand = _Views(st.rad, self._shape)
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """``(n, p)``: designs, positions."""
+        return (self._st.n, self._st.p)
+
+    def point(self, name: str) -> NDArray[np.complex128]:
+        """Joint ``name`` as complex numbers ``x + j·y``."""
+        return self.x[name] + 1j * self.y[name]
+
+    @property
+    def assembled(self) -> NDArray[np.bool_]:
+        """True where every radicand is ``>= 0`` (NaN counts as not assembled)."""
+        ok = np.ones(self._shape, dtype=bool)
+        with np.errstate(invalid="ignore"):
+            for r in self._st.rad.values():
+                ok &= np.asarray(r) >= 0.0
+        return ok.T
+
+    # ---- angles
+    def transmission_angle(self, name: str) -> FloatArray:
+        """Angle in [0, π] at RRR joint ``name`` between its two links (C → p1, C → p2)."""
+        step = self.program._steps_by_name.get(name)
+        if not isinstance(step, _RRRStep):
+            raise KeyError(f"{name!r} is not an RRR joint (RRR joints: "
+                           f"{', '.join(self.program.rrr_joints) or 'none'})")
+        pos = self._st.pos
+        (cx, cy), (ax, ay), (bx, by) = pos[name], pos[step.p1], pos[step.p2]
+        with np.errstate(**_QUIET):
+            ux = np.subtract(ax, cx)
+            uy = np.subtract(ay, cy)
+            vx = np.subtract(bx, cx)
+            vy = np.subtract(by, cy)
+            mu = np.arctan2(np.abs(ux * vy - uy * vx), ux * vx + uy * vy)
+        return _out(mu, self._shape)
+
+    @property
+    def transmission(self) -> dict[str, FloatArray]:
+        """Transmission angle of every RRR joint."""
+        return {k: self.transmission_angle(k) for k in self.program.rrr_joints}
+
+    def link_angle(self, name: str) -> FloatArray:
+        """Direction of link ``name``: angle of its first → second (rigid) joint."""
+        j1, j2 = self.program._link_frame(name)
+        (x1, y1), (x2, y2) = self._st.pos[j1], self._st.pos[j2]
+        with np.errstate(**_QUIET):
+            t = np.arctan2(np.subtract(y2, y1), np.subtract(x2, x1))
+        return _out(t, self._shape)
+
+    # ---- velocities (d/dq), computed on first use
+    def _velocities(self) -> dict[str, Any]:
+        st = self._st
+        if st.vel is None:
+            vel: dict[str, Any] = {}
+            for step in self.program._steps:
+                step.velocity(st, vel)
+            st.vel = vel
+        return st.vel
+
+    def velocity(self, name: str) -> NDArray[np.complex128]:
+        """d(joint)/dq as complex numbers (zero for ground joints)."""
+        v = self._velocities()[self._known(name)]
+        if v is None:
+            return np.zeros(self.shape, dtype=complex)
+        return _out(v[0], self._shape) + 1j * _out(v[1], self._shape)
+
+    @property
+    def vx(self) -> Mapping[str, FloatArray]:
+        """x components of the joint velocities d/dq."""
+        vel = self._velocities()
+        return _Views({k: 0.0 if v is None else v[0] for k, v in vel.items()}, self._shape)
+
+    @property
+    def vy(self) -> Mapping[str, FloatArray]:
+        """y components of the joint velocities d/dq."""
+        vel = self._velocities()
+        return _Views({k: 0.0 if v is None else v[1] for k, v in vel.items()}, self._shape)
+
+    def _known(self, name: str) -> str:
+        if name not in self._st.pos:
+            raise KeyError(f"{name!r} is not a joint (joints: {', '.join(self.program.joints)})")
+        return name
+
+    def _omega(self, link: str) -> Any:
+        j1, j2 = self.program._link_frame(link)
+        vel = self._velocities()
+        return dyads.angular_velocity(self._st.pos[j1], self._st.pos[j2], vel[j1], vel[j2])
+
+    def angular_velocity(self, link: str) -> FloatArray:
+        """dθ/dq of link ``link`` (zero for the ground)."""
+        return _out(self._omega(link), self._shape)
+
+    def instant_centre(self, link: str, relative_to: str = "ground") -> NDArray[np.complex128]:
+        """Instant centre of ``link`` relative to ``relative_to``: ``X = P1 + j·w/Ω``.
+
+        ``P1`` is the link's first joint, ``w`` the velocity of ``P1`` relative to
+        the other link (that link's velocity field evaluated at ``P1``) and ``Ω``
+        the relative angular velocity.  Where ``Ω = 0`` (pure relative
+        translation) the centre is at infinity: a non-finite value, no warning.
+        """
+        a1, _ = self.program._link_frame(link)
+        b1, _ = self.program._link_frame(relative_to)
+        vel = self._velocities()
+        pos = self._st.pos
+        wa = self._omega(link)
+        wb = self._omega(relative_to)
+        va, vb = vel[a1], vel[b1]
+        (px, py), (bx, by) = pos[a1], pos[b1]
+        with np.errstate(**_QUIET):
+            wx = (0.0 if va is None else va[0]) - (0.0 if vb is None else vb[0])
+            wy = (0.0 if va is None else va[1]) - (0.0 if vb is None else vb[1])
+            # velocity field of the other link at P1: vb + ωb·j·(P1 − B1)
+            wx = wx + wb * np.subtract(py, by)
+            wy = wy - wb * np.subtract(px, bx)
+            om = np.subtract(wa, wb)
+            X = px - wy / om
+            Y = py + wx / om
+        return _out(X, self._shape) + 1j * _out(Y, self._shape)
+
+
+# -------------------------------------------------------------------- program
+class Program:
+    """A compiled linkage: ``program(X, inputs) -> Motion``.
+
+    Attributes
+    ----------
+    linkage : Linkage
+    variables : tuple of ProgramVariable
+        Every declared variable (fixed and shared ones included).
+    columns : tuple of str
+        The design columns of ``X``, in order (variables neither fixed nor
+        shared, in declaration order).
+    lower, upper : ndarray (d,)
+        Default bounds of the columns.
+    periodic : ndarray of bool (d,)
+        Columns of kind "angle" whose bounds span exactly one turn.
+    joints : tuple of str
+        Every joint, in placement order.
+    links : dict[str, tuple[str, ...]]
+    tracked, ground : tuple of str
+        Tracked points; ground joints.
+    input : str
+        The input joint; ``input_kind`` is ``"crank"`` or ``"slider"``.
+    input_range : (float, float) or None
+        The declared working range of the input (a crank: one turn by default).
+    mobility : int
+        Gruebler's count (1).
+    """
+
+    def __init__(self, linkage: Linkage, steps: list[_Step], variables: tuple[ProgramVariable, ...],
+                 columns: tuple[str, ...], sign_columns: tuple[int, ...], mobility: int,
+                 frames: dict[str, tuple[str, str]]) -> None:
+        self.linkage = linkage
+        self._steps = steps
+        self._steps_by_name = {s.name: s for s in steps}
+        self.variables = variables
+        self.columns = columns
+        self._sign_columns = sign_columns
+        self.mobility = mobility
+        self._frames = frames
+        by = {v.name: v for v in variables}
+        self.lower = np.array([by[c].lower for c in columns], dtype=float)
+        self.upper = np.array([by[c].upper for c in columns], dtype=float)
+        self.periodic = np.array(
+            [by[c].kind == "angle" and np.isclose(by[c].upper - by[c].lower, 2 * np.pi,
+                                                  rtol=0.0, atol=1e-12) for c in columns],
+            dtype=bool)
+        self.joints = tuple(s.name for s in steps)
+        self.links = {lk.name: lk.joints for lk in linkage.links}
+        self.tracked = linkage.tracked
+        self.ground = linkage.ground_joints
+        inp = linkage.input
+        self.input = inp.name
+        self.input_kind = inp.element
+        self.input_range = linkage.input_range
+        if self.input_range is None and self.input_kind == "crank":
+            self.input_range = (0.0, 2 * np.pi)
+        self.rrr_joints = tuple(s.name for s in steps if isinstance(s, _RRRStep))
+
+    @property
+    def dim(self) -> int:
+        """Number of design columns ``d``."""
+        return len(self.columns)
+
+    def variable(self, name: str) -> ProgramVariable:
+        """The variable ``name``."""
+        for v in self.variables:
+            if v.name == name:
+                return v
+        raise KeyError(name)
+
+    def default_design(self) -> FloatArray:
+        """The working design (d,) from the variables' defaults."""
+        out = []
+        for c in self.columns:
+            v = self.variable(c)
+            if v.default is None:
+                raise LinkageError(f"variable {c!r}: has no default (give default = v)")
+            out.append(v.default)
+        return np.array(out, dtype=float)
+
+    def design(self, values: Mapping[str, float] | None = None, **kw: float) -> FloatArray:
+        """A design row (d,) from named values, the others at their defaults."""
+        vals = {**(values or {}), **kw}
+        bad = [k for k in vals if k not in self.columns]
+        if bad:
+            raise LinkageError(f"variable {bad[0]!r}: is not a design column (columns: "
+                               f"{', '.join(self.columns)})")
+        out = []
+        for c in self.columns:
+            if c in vals:
+                out.append(float(vals[c]))
+            else:
+                d = self.variable(c).default
+                if d is None:
+                    raise LinkageError(f"variable {c!r}: no value given and no default")
+                out.append(d)
+        return np.array(out, dtype=float)
+
+    def input_samples(self, m: int = 360) -> FloatArray:
+        """``m`` inputs evenly over :attr:`input_range` (a full turn: end excluded)."""
+        if self.input_range is None:
+            raise LinkageError(f"linkage {self.linkage.name!r}: declares no input_range")
+        lo, hi = self.input_range
+        full = self.input_kind == "crank" and np.isclose(hi - lo, 2 * np.pi)
+        return np.linspace(lo, hi, m, endpoint=not full)
+
+    def _link_frame(self, name: str) -> tuple[str, str]:
+        try:
+            return self._frames[name]
+        except KeyError:
+            raise KeyError(f"{name!r} is not a link (links: {', '.join(self.links)})") from None
+
+    def __call__(self, X: ArrayLike, inputs: ArrayLike) -> Motion:
+        """Evaluate designs ``X`` (n, d) at ``inputs`` (n, p) or (p,) -> :class:`Motion`."""
+        X = np.asarray(X, dtype=float)
+        if X.ndim == 1:
+            X = X[None, :]
+        if X.ndim != 2 or X.shape[1] != self.dim:
+            raise ValueError(f"X must have shape (n, {self.dim}) (columns: "
+                             f"{', '.join(self.columns)}), got {X.shape}")
+        n = X.shape[0]
+        q = np.asarray(inputs, dtype=float)
+        if q.ndim == 1:
+            qT = q[:, None]
+            p = q.shape[0]
+        elif q.ndim == 2 and q.shape[0] in (1, n):
+            qT = np.ascontiguousarray(q.T)
+            p = q.shape[1]
+        else:
+            raise ValueError(f"inputs must have shape (n, p) with n = {n}, or (p,), "
+                             f"got {q.shape}")
+        XT = np.ascontiguousarray(X.T)
+        vals: list[Any] = list(XT)
+        for c in self._sign_columns:
+            vals.append(np.where(XT[c] >= 0.0, 1.0, -1.0))
+        st = _State(vals, qT, n, p)
+        with np.errstate(**_QUIET):
+            for step in self._steps:
+                step.place(st)
+        return Motion(self, st)
+
+
+# ------------------------------------------------------------------- compiler
+def compile_linkage(linkage: Linkage) -> Program:
+    """Order, check and compile ``linkage`` into a :class:`Program`.
+
+    Raises
+    ------
+    LinkageError
+        A joint that cannot be placed by dyads (a cycle), a link that is not
+        rigid under its joints' placements or misses a joint a placement needs,
+        or a mobility other than 1.
+    """
+    if not isinstance(linkage, Linkage):
+        raise LinkageError(f"compile_linkage: expected a Linkage, found {type(linkage).__name__}")
+    joints = {j.name: j for j in linkage.joints}
+    links = {lk.name: lk.joints for lk in linkage.links}
+    order = _order(linkage.joints)
+    guides = _guides(joints, links)
+    _check_links(joints, links, guides)
+    mobility, j1, js, nl = _gruebler(joints, links, guides)
+    if mobility != 1:
+        raise LinkageError(
+            f"linkage {linkage.name!r}: wrong mobility: Gruebler's count M = 3(n − 1) − 2·j1 − "
+            f"j_slot = 3·({nl} − 1) − 2·{j1} − {js} = {mobility} (links n = {nl}, pin joints "
+            f"j1 = {j1}, pin-in-slot contacts j_slot = {js}); a linkage driven by one input "
+            "needs M = 1")
+    # variables -> columns
+    columns: list[str] = []
+    col_of: dict[str, int] = {}
+    for v in linkage.variables:
+        if v.value is None and v.same_as is None:
+            col_of[v.name] = len(columns)
+            columns.append(v.name)
+    vdict = {v.name: v for v in linkage.variables}
+    sign_cols: list[int] = []
+    sign_slot: dict[int, int] = {}
+
+    def ref(r: Ref) -> tuple[int, Any]:
+        if not isinstance(r, str):
+            return (0, float(r))
+        v = vdict[r]
+        base = vdict[v.same_as] if v.same_as is not None else v
+        if base.value is not None:
+            return (0, float(base.value))
+        c = col_of[base.name]
+        if base.kind == "sign":
+            if c not in sign_slot:
+                sign_slot[c] = len(columns) + len(sign_cols)
+                sign_cols.append(c)
+            return (1, sign_slot[c])
+        return (1, c)
+
+    bars = _bar_lengths(joints)
+    steps: list[_Step] = []
+    for name in order:
+        j = joints[name]
+        p = j.placement
+        if isinstance(p, Ground):
+            steps.append(_GroundStep(name, ref(p.x), ref(p.y)))
+        elif isinstance(p, GroundPolar):
+            steps.append(_GroundPolarStep(name, p.origin, ref(p.length), ref(p.angle)))
+        elif isinstance(p, Crank):
+            steps.append(_CrankStep(name, p.pivot, ref(p.length), ref(p.phase)))
+        elif isinstance(p, Slider):
+            steps.append(_SliderStep(name, p.through, ref(p.angle)))
+        elif isinstance(p, RRR):
+            steps.append(_RRRStep(name, p.p1, p.p2, ref(p.l1), ref(p.l2), ref(p.sign)))
+        elif isinstance(p, RRP):
+            steps.append(_RRPStep(name, p.origin, ref(p.length), p.line.through,
+                                  None if p.line.angle is None else ref(p.line.angle),
+                                  p.line.along, ref(p.sign)))
+        else:
+            assert isinstance(p, Rigid)
+            f1, f2 = p.frame
+            known = bars.get(frozenset((f1, f2)))
+            fl: tuple[int, Any] | str | None
+            if known == "ground":
+                fl = "ground"
+            elif known is not None and known != "rigid":
+                fl = ref(known)
+            else:
+                fl = None
+            steps.append(_RigidStep(name, p.frame, p.form, ref(p.a), ref(p.b), ref(p.sign), fl))
+    pvars = []
+    for v in linkage.variables:
+        base = vdict[v.same_as] if v.same_as is not None else v
+        lo, hi = base.bounds if (base.bounds is not None and base.value is None) else (None, None)
+        pvars.append(ProgramVariable(v.name, v.kind, lo, hi, base.value, base.default,
+                                     v.period, col_of.get(base.name), v.same_as))
+    frames = {lname: _frame_of(lname, members, guides) for lname, members in links.items()}
+    return Program(linkage, steps, tuple(pvars), tuple(columns), tuple(sign_cols), mobility,
+                   frames)
+
+
+def _order(joints: tuple[Joint, ...]) -> list[str]:
+    """Topological order of the placements (declaration order among the ready ones)."""
+    placed: list[str] = []
+    done: set[str] = set()
+    pending = list(joints)
+    while pending:
+        ready = [j for j in pending if all(d in done for d in j.depends_on)]
+        if not ready:
+            waits = {j.name: [d for d in j.depends_on if d not in done] for j in pending}
+            cyc = _cycle(waits)
+            first = pending[0]
+            detail = "; ".join(f"{k} waits for {', '.join(v)}" for k, v in waits.items())
+            raise LinkageError(
+                f"joint {first.name!r} ({first.element}): cannot be placed by dyads: it waits "
+                f"for {', '.join(repr(d) for d in waits[first.name])}, which are never placed "
+                f"({detail})" + (f"; cycle: {' → '.join(cyc)}" if cyc else ""))
+        for j in ready:
+            placed.append(j.name)
+            done.add(j.name)
+        pending = [j for j in pending if j.name not in done]
+    return placed
+
+
+def _cycle(waits: dict[str, list[str]]) -> list[str]:
+    """One cycle of the waiting graph, as a path that ends where it starts."""
+    start = next(iter(waits))
+    path = [start]
+    seen = {start: 0}
+    cur = start
+    while True:
+        nxt = next((d for d in waits.get(cur, []) if d in waits), None)
+        if nxt is None:
+            return []
+        if nxt in seen:
+            return [*path[seen[nxt]:], nxt]
+        seen[nxt] = len(path)
+        path.append(nxt)
+        cur = nxt
+
+
+def _guides(joints: dict[str, Joint], links: dict[str, tuple[str, ...]]) -> dict[str, str]:
+    """The guide link of each sliding joint (RRP joint or linear input)."""
+    out: dict[str, str] = {}
+    for name, j in joints.items():
+        p = j.placement
+        if isinstance(p, Slider) or (isinstance(p, RRP) and p.line.along is None):
+            out[name] = "ground"
+        elif isinstance(p, RRP):
+            pair = {p.line.through, p.line.along}
+            cands = [ln for ln, m in links.items() if pair <= set(m) and name in m]
+            if not cands:
+                cands = [ln for ln, m in links.items() if pair <= set(m)]
+            if not cands:
+                raise LinkageError(
+                    f"joint {name!r} (rrp): its line runs through {p.line.through!r} and "
+                    f"{p.line.along!r}, but no link lists both (the line's guide link)")
+            out[name] = cands[0]
+        if name in out and name not in links[out[name]]:
+            raise LinkageError(
+                f"joint {name!r} ({j.element}): slides on a line of link {out[name]!r}, which "
+                f"must list it (a pin-in-slot contact); link {out[name]!r} lists "
+                f"{', '.join(links[out[name]])}")
+    return out
+
+
+def _bar_lengths(joints: dict[str, Joint]) -> dict[frozenset[str], Any]:
+    """Pairs of joints at a fixed distance, with that distance (a Ref) or 'ground'/'rigid'."""
+    bars: dict[frozenset[str], Any] = {}
+    ground = [n for n, j in joints.items() if j.element == "ground"]
+    for a in ground:
+        for b in ground:
+            if a != b:
+                bars[frozenset((a, b))] = "ground"
+    for name, j in joints.items():
+        p = j.placement
+        if isinstance(p, GroundPolar):
+            bars[frozenset((name, p.origin))] = p.length
+        elif isinstance(p, Crank):
+            bars[frozenset((name, p.pivot))] = p.length
+        elif isinstance(p, RRR):
+            bars[frozenset((name, p.p1))] = p.l1
+            bars[frozenset((name, p.p2))] = p.l2
+        elif isinstance(p, RRP):
+            bars[frozenset((name, p.origin))] = p.length
+        elif isinstance(p, Rigid):
+            f1, f2 = p.frame
+            if p.form == "polar":
+                bars[frozenset((name, f1))] = p.a
+            elif p.form == "triangle":
+                bars[frozenset((name, f1))] = p.a
+                bars[frozenset((name, f2))] = p.b
+            else:
+                bars.setdefault(frozenset((name, f1)), "rigid")
+            bars.setdefault(frozenset((name, f2)), "rigid")
+    return bars
+
+
+def _check_links(joints: dict[str, Joint], links: dict[str, tuple[str, ...]],
+                 guides: dict[str, str]) -> None:
+    """Every placement's lengths lie in links; every link is rigid under the placements."""
+
+    def shared(*names: str) -> bool:
+        return any(set(names) <= set(m) for m in links.values())
+
+    for name, j in joints.items():
+        p = j.placement
+        w = f"joint {name!r} ({j.element})"
+        if isinstance(p, Crank) and not shared(name, p.pivot):
+            raise LinkageError(f"{w}: no link lists both {p.pivot!r} and {name!r} (the crank)")
+        if isinstance(p, RRR):
+            for par in (p.p1, p.p2):
+                if not shared(name, par):
+                    raise LinkageError(f"{w}: no link lists both {par!r} and {name!r}; each of "
+                                       "an RRR joint's two lengths is a link")
+            if shared(name, p.p1, p.p2):
+                raise LinkageError(f"{w}: {p.p1!r}, {p.p2!r} and {name!r} are on one link, "
+                                   "a rigid triangle; place it as a rigid triangle point")
+        if isinstance(p, RRP) and not shared(name, p.origin):
+            raise LinkageError(f"{w}: no link lists both {p.origin!r} and {name!r} (the length "
+                               "of the RRP dyad)")
+        if isinstance(p, Rigid) and not shared(name, *p.frame):
+            raise LinkageError(f"{w}: no link lists {p.frame[0]!r}, {p.frame[1]!r} and "
+                               f"{name!r} together (a rigid point lies in its frame's link)")
+    bars = _bar_lengths(joints)
+    for lname, members in links.items():
+        rigid = [m for m in members if guides.get(m) != lname]
+        if len(rigid) < 2:
+            raise LinkageError(f"link {lname!r}: needs two joints fixed in it; found "
+                               f"{', '.join(rigid) or 'none'} (the others slide on it)")
+        grown = _rigid_core(rigid, bars)
+        rest = [m for m in rigid if m not in grown]
+        if rest:
+            m = rest[0]
+            how = _how(joints[m])
+            raise LinkageError(
+                f"link {lname!r}: is not rigid under its joints' placements: "
+                f"{', '.join(sorted(grown)) or 'no two joints'} are held by placed lengths, but "
+                f"{m!r} ({how}) is not tied to two of them; a link's joints are placed by "
+                "lengths or frames within the link")
+
+
+def _how(j: Joint) -> str:
+    deps = j.depends_on
+    return f"{j.element} from {', '.join(deps)}" if deps else j.element
+
+
+def _rigid_core(members: list[str], bars: Mapping[frozenset[str], Any]) -> set[str]:
+    """Grow a rigid set from a bar: add joints tied by bars to two of its members."""
+    best: set[str] = set()
+    for i, a in enumerate(members):
+        for b in members[i + 1:]:
+            if frozenset((a, b)) not in bars:
+                continue
+            core = {a, b}
+            grew = True
+            while grew:
+                grew = False
+                for m in members:
+                    if m in core:
+                        continue
+                    if sum(frozenset((m, c)) in bars for c in core) >= 2:
+                        core.add(m)
+                        grew = True
+            if len(core) == len(members):
+                return core
+            if len(core) > len(best):
+                best = core
+    return best
+
+
+def _gruebler(joints: dict[str, Joint], links: dict[str, tuple[str, ...]],
+              guides: dict[str, str]) -> tuple[int, int, int, int]:
+    count = {name: 0 for name in joints}
+    for members in links.values():
+        for m in members:
+            count[m] += 1
+    j1 = js = 0
+    for name, k in count.items():
+        if k < 1:
+            continue
+        if name in guides:
+            js += 1
+            j1 += k - 2
+        else:
+            j1 += k - 1
+    nl = len(links)
+    return 3 * (nl - 1) - 2 * j1 - js, j1, js, nl
+
+
+def _frame_of(lname: str, members: tuple[str, ...], guides: dict[str, str]) -> tuple[str, str]:
+    rigid = [m for m in members if guides.get(m) != lname]
+    return rigid[0], rigid[1]
