@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..evaluation import Evaluation
+from .report import DesignReport
 
 __all__ = ["MAX_MAGNITUDE", "Constraint", "DesignError", "Problem", "finite_setting"]
 
@@ -72,22 +73,27 @@ class Constraint:
         Imaginary constraints (triangles, loop radicands) make a design
         non-buildable when violated (seed 002, Definition 1).
     equation : str
-        Where it comes from, e.g. ``"seed 000 eq. 6"``.
+        Where it comes from (its source), e.g. ``"seed 000 eq. 6"``.
     description : str
         Human-readable meaning, with units.
+    unit : str
+        Unit of the column's value (``"mm"``, ``"rad"``; empty if unitless or
+        unsaid).
     """
 
     name: str
     kind: ConstraintKind
     equation: str
     description: str
+    unit: str = ""
 
 
 class Problem(ABC):
     """Base class of every synthesis problem.
 
     Subclasses set :attr:`name`, :attr:`variables`, :attr:`lower`, :attr:`upper`,
-    :attr:`constraints` and implement :meth:`_evaluate` and :meth:`describe`.
+    :attr:`constraints` and implement :meth:`_evaluate` and :meth:`report` (the
+    typed report; older problems implement :meth:`describe` instead).
     """
 
     name: ClassVar[str] = "problem"
@@ -185,13 +191,25 @@ class Problem(ABC):
     def _evaluate(self, X: NDArray[np.float64]) -> tuple[NDArray, NDArray]:
         """Return ``(f, g)`` of shapes (n,) and (n, m) for a population."""
 
-    @abstractmethod
-    def describe(self, x: ArrayLike) -> dict[str, Any]:
-        """Everything a report needs about one design (JSON-able).
+    def report(self, x: ArrayLike) -> DesignReport:
+        """The typed report of one design (:class:`~mechsynth.problems.report.DesignReport`).
 
-        Must contain at least ``metrics`` (dict of floats) and ``points`` (dict of
-        lists of [x, y] in :attr:`length_unit`).
+        Problems implement this (or, until they are rebuilt on it, the older
+        :meth:`describe`, whose dict is parsed into the typed model here).
         """
+        if type(self).describe is Problem.describe:
+            raise NotImplementedError(f"{type(self).__name__} implements neither report() "
+                                      "nor describe()")
+        from ..run import jsonable
+
+        return DesignReport.from_dict(jsonable(self.describe(x)))
+
+    def describe(self, x: ArrayLike) -> dict[str, Any]:
+        """Everything a report needs about one design, JSON-able: ``report(x).to_dict()``."""
+        if type(self).report is Problem.report:
+            raise NotImplementedError(f"{type(self).__name__} implements neither report() "
+                                      "nor describe()")
+        return self.report(x).to_dict()
 
     def settings(self) -> dict[str, Any]:
         """The JSON-able settings that define this problem instance."""
@@ -253,6 +271,7 @@ class Problem(ABC):
                     "kind": c.kind,
                     "equation": c.equation,
                     "description": c.description,
+                    "unit": c.unit,
                     "value": None if not np.isfinite(g) else float(g),
                     "met": bool(np.isfinite(g) and g <= 0.0),
                 }
