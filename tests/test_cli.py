@@ -221,3 +221,24 @@ def test_presets_give_the_solved_biped_its_budget_unless_the_clock_is_asked_for(
 def test_bad_cranks_option(capsys, args, needle):
     rc, _, err = run_cli(capsys, *args)
     assert rc == 2 and needle in err and "Traceback" not in err
+
+
+def test_path_dxf_has_ground_and_visible_targets(tmp_path, capsys):
+    """A path result's DXF: the ground link on its own layer, each target a cross and a number
+    (re-read with ezdxf)."""
+    import ezdxf
+
+    csv = tmp_path / "p.csv"
+    csv.write_text("0,0\n10,2\n20,8\n30,10\n40,6\n")
+    out = tmp_path / "r"
+    assert run_cli(capsys, "run", "path", "--targets", str(csv), "--unit", "mm", "--max-evals",
+                   "3000", "--out", str(out), "-q", "--no-plot")[0] == 0
+    dxf = tmp_path / "p.dxf"
+    rc, stdout, _ = run_cli(capsys, "export", str(out / "result.json"), "--dxf", str(dxf))
+    assert rc == 0 and "GROUND" in stdout and "TARGETS" in stdout
+    doc = ezdxf.readfile(dxf)
+    msp = doc.modelspace()
+    assert {e.dxf.layer for e in msp.query("LINE")} >= {"GROUND", "TARGETS", "POSE_FIRST"}
+    texts = {e.dxf.text for e in msp.query("TEXT") if e.dxf.layer == "TARGETS"}
+    assert texts == {"1", "2", "3", "4", "5"}
+    assert len(msp.query("LINE[layer=='TARGETS']")) == 10  # a cross per target

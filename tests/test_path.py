@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from mechsynth.kinematics.fourbar import coupler_point, fourbar_pose
-from mechsynth.problems.path import CONSTRAINT_SWITCHES, FourBarPathProblem
+from mechsynth.problems.path import CONSTRAINT_SWITCHES, PathProblem, diagonal_range
 
 TWO_PI = 2.0 * math.pi
 
@@ -54,7 +54,7 @@ def true_vector(prob, th, sigma=1.0, rotation=1.0):
 @pytest.mark.parametrize("enc", ["increments", "angles"])
 def test_true_design_is_exact_and_feasible(enc):
     th = stroke(8)
-    prob = FourBarPathProblem(coupler_points(th), crank_variables=enc)
+    prob = PathProblem(coupler_points(th), crank_variables=enc)
     x = true_vector(prob, th)
     ev = prob.evaluate(x)
     assert ev.f[0] == pytest.approx(0.0, abs=1e-25)
@@ -65,17 +65,17 @@ def test_true_design_is_exact_and_feasible(enc):
 def test_variables_per_timing_mode():
     T = coupler_points(stroke(6))
     base = ("x0", "y0", "theta0", "r1", "r2", "r3", "r4", "rcx", "rcy")
-    p = FourBarPathProblem(T, crank_variables="angles", circuit=1)
+    p = PathProblem(T, crank_variables="angles", circuit=1)
     assert p.variables == (*base, *(f"theta2_{k}" for k in range(1, 7)))
-    p = FourBarPathProblem(T, circuit=-1, direction="ccw")
+    p = PathProblem(T, circuit=-1, direction="ccw")
     assert p.variables == (*base, "theta2_1", *(f"dtheta2_{k}" for k in range(2, 7)))
-    p = FourBarPathProblem(T)
+    p = PathProblem(T)
     assert p.variables[-2:] == ("rotation", "sigma")
-    p = FourBarPathProblem(T, timing={"angles": list(stroke(6))}, circuit=1)
+    p = PathProblem(T, timing={"angles": list(stroke(6))}, circuit=1)
     assert p.variables == base
-    p = FourBarPathProblem(T, timing={"start": None, "increments": [0.5] * 5}, circuit=1)
+    p = PathProblem(T, timing={"start": None, "increments": [0.5] * 5}, circuit=1)
     assert p.variables == (*base, "theta2_start")
-    p = FourBarPathProblem(T, timing={"start": 0.3, "increments": [0.5] * 5})
+    p = PathProblem(T, timing={"start": 0.3, "increments": [0.5] * 5})
     assert p.variables == (*base, "sigma")
 
 
@@ -84,8 +84,8 @@ def test_encodings_agree():
     rng = np.random.default_rng(1)
     th0 = stroke(7)
     T = coupler_points(th0) + rng.normal(0, 0.01, (7, 2))
-    pa = FourBarPathProblem(T, crank_variables="angles", direction="ccw")
-    pi = FourBarPathProblem(T, direction="ccw")
+    pa = PathProblem(T, crank_variables="angles", direction="ccw")
+    pi = PathProblem(T, direction="ccw")
     n = 200
     Xa = rng.uniform(pa.lower, pa.upper, (n, pa.dim))
     Xa[:, 9:16] = np.sort(rng.uniform(0, TWO_PI, (n, 7)), axis=1)  # ordered ccw
@@ -97,7 +97,7 @@ def test_encodings_agree():
 
 def test_vectorised_equals_row_by_row_and_chunks():
     th = stroke(6)
-    prob = FourBarPathProblem(coupler_points(th))
+    prob = PathProblem(coupler_points(th))
     prob.chunk_size = 64
     X = np.random.default_rng(2).uniform(prob.lower, prob.upper, (300, prob.dim))
     ev = prob.evaluate(X)
@@ -108,7 +108,7 @@ def test_vectorised_equals_row_by_row_and_chunks():
 
 def test_unassemblable_designs_are_imaginary_not_errors():
     th = stroke(5)
-    prob = FourBarPathProblem(coupler_points(th))
+    prob = PathProblem(coupler_points(th))
     x = true_vector(prob, th)
     x[prob.variables.index("r3")] = 0.05  # coupler too short: loop cannot close
     x[prob.variables.index("r4")] = 0.05
@@ -122,20 +122,20 @@ def test_unassemblable_designs_are_imaginary_not_errors():
 def test_order_defect_is_a_violation():
     th = stroke(6)
     T = coupler_points(th)
-    prob = FourBarPathProblem(T, crank_variables="angles")
+    prob = PathProblem(T, crank_variables="angles")
     x = true_vector(prob, th)
     i = prob.variables.index("theta2_3")
     x[i], x[i + 1] = x[i + 1], x[i]  # swap two crank angles: out of order
     g = dict(zip(prob.constraint_names, prob.evaluate(x).g[0], strict=True))
     assert g["order"] > 0
     # the same targets in reverse order are reached clockwise: no order defect
-    rev = FourBarPathProblem(T[::-1], crank_variables="angles")
+    rev = PathProblem(T[::-1], crank_variables="angles")
     xr = true_vector(rev, th[::-1])
     ev = rev.evaluate(xr)
     assert ev.feasible[0] and ev.f[0] == pytest.approx(0.0, abs=1e-25)
     assert rev.describe(xr)["path"]["direction"] == "cw"
     # and with direction fixed to ccw the reversed order is a defect
-    ccw = FourBarPathProblem(T[::-1], crank_variables="angles", direction="ccw")
+    ccw = PathProblem(T[::-1], crank_variables="angles", direction="ccw")
     g = dict(zip(ccw.constraint_names, ccw.evaluate(xr).g[0], strict=True))
     assert g["order"] > 0
 
@@ -150,7 +150,7 @@ def test_motion_assembly_catches_a_branch_defect_between_targets():
     sweep = fourbar_pose(m["r1"], m["r2"], m["r3"], m["r4"], 0.0, np.linspace(1.0, 5.3, 500))
     assert not sweep.assembled.all()
     P = coupler_point(p, m["rcx"], m["rcy"])
-    prob = FourBarPathProblem(
+    prob = PathProblem(
         np.c_[P.real, P.imag],
         crank_variables="angles",
         direction="ccw",
@@ -175,14 +175,8 @@ def test_motion_assembly_catches_a_branch_defect_between_targets():
 )
 def test_bd_range_is_exact(r, th0, start, span):
     """The closed-form BD extremes along the arc match a dense sampling of it."""
-    prob = FourBarPathProblem(coupler_points(stroke(4)), crank_variables="angles", circuit=1)
-    x = np.zeros(prob.dim)
-    names = prob.variables
-    for k, v in zip(("r1", "r2", "r3", "r4"), r, strict=True):
-        x[names.index(k)] = v
-    x[names.index("theta0")] = th0
-    th = np.array([[start]])
-    lo, hi = prob._bd_range(x[None, :], th, np.array([span]))
+    lo, hi = diagonal_range(np.array([r[0]]), np.array([r[1]]), np.array([start - th0]),
+                            np.array([span]))
     t = start + span * np.linspace(0.0, 1.0, 20001)
     bd = np.sqrt(r[0] ** 2 + r[1] ** 2 - 2 * r[0] * r[1] * np.cos(t - th0))
     assert lo[0] <= bd.min() + 1e-12 and hi[0] >= bd.max() - 1e-12
@@ -194,8 +188,8 @@ def test_transmission_constraint_uses_the_whole_motion():
     th = stroke(6)
     T = coupler_points(th)
     # TRUE: μ from 43.0° (BD = 0.7) to 86.2° (BD = 1.3) over a full turn
-    ok = FourBarPathProblem(T, transmission=(math.radians(40), math.radians(90)))
-    tight = FourBarPathProblem(T, transmission=(math.radians(50), math.radians(90)))
+    ok = PathProblem(T, transmission=(math.radians(40), math.radians(90)))
+    tight = PathProblem(T, transmission=(math.radians(50), math.radians(90)))
     assert ok.evaluate(true_vector(ok, th)).feasible[0]
     g = dict(zip(tight.constraint_names, tight.evaluate(true_vector(tight, th)).g[0], strict=True))
     assert g["transmission_min"] > 0 and g["transmission_max"] < 0
@@ -205,7 +199,7 @@ def test_transmission_constraint_uses_the_whole_motion():
 
 def test_constraint_switches():
     T = coupler_points(stroke(5))
-    full = FourBarPathProblem(T)
+    full = PathProblem(T)
     names = set(full.constraint_names)
     assert {
         "grashof",
@@ -215,18 +209,18 @@ def test_constraint_switches():
         "transmission_min",
         "transmission_max",
     } <= names and "full_rotation" not in names
-    off = FourBarPathProblem(T, constraints={k: False for k in CONSTRAINT_SWITCHES})
+    off = PathProblem(T, constraints={k: False for k in CONSTRAINT_SWITCHES})
     assert off.constraint_names == tuple(f"assembly[{k}]" for k in range(1, 6))
     assert all(c.kind == "imaginary" for c in off.constraints)
-    fr = FourBarPathProblem(T, constraints={"full_rotation": True, "crank_shortest": False})
+    fr = PathProblem(T, constraints={"full_rotation": True, "crank_shortest": False})
     assert "full_rotation" in fr.constraint_names
-    timed = FourBarPathProblem(T, timing={"start": 0.3, "increments": [0.5] * 4})
+    timed = PathProblem(T, timing={"start": 0.3, "increments": [0.5] * 4})
     assert "order" not in timed.constraint_names
 
 
 def test_grashof_and_crank_shortest_values():
     th = stroke(5)
-    prob = FourBarPathProblem(coupler_points(th))
+    prob = PathProblem(coupler_points(th))
     x = true_vector(prob, th)
     g = dict(zip(prob.constraint_names, prob.evaluate(x).g[0], strict=True))
     assert g["grashof"] == pytest.approx(2 * (0.3 + 1.0) - 3.2)
@@ -240,7 +234,7 @@ def test_grashof_and_crank_shortest_values():
 def test_closed_path_detection_and_full_turn():
     th = np.linspace(0.0, TWO_PI, 13)
     T = coupler_points(th)  # last row repeats the first
-    prob = FourBarPathProblem(T)
+    prob = PathProblem(T)
     assert prob.closed and prob.dropped_last and prob.n_points == 12
     x = true_vector(prob, th[:-1])
     ev = prob.evaluate(x)
@@ -252,11 +246,11 @@ def test_closed_path_detection_and_full_turn():
     g = dict(zip(prob.constraint_names, prob.evaluate(xa).g[0], strict=True))
     assert g["order"] > 0
     # explicit: open although the last repeats the first, or closed without a repeat
-    assert FourBarPathProblem(T, closed=False).n_points == 13
-    c = FourBarPathProblem(T[:-1], closed=True)
+    assert PathProblem(T, closed=False).n_points == 13
+    c = PathProblem(T[:-1], closed=True)
     assert c.closed and not c.dropped_last and c.n_points == 12
     # closed, the non-Grashof-free motion must cover the whole turn
-    m = FourBarPathProblem(T, constraints={"grashof": False, "crank_shortest": False})
+    m = PathProblem(T, constraints={"grashof": False, "crank_shortest": False})
     xn = x.copy()
     xn[prob.variables.index("r2")] = 0.95
     g = dict(zip(m.constraint_names, m.evaluate(xn).g[0], strict=True))
@@ -266,11 +260,11 @@ def test_closed_path_detection_and_full_turn():
 def test_closed_prescribed_timing_must_turn_once():
     th = np.linspace(0.0, TWO_PI, 13)
     T = coupler_points(th)
-    p = FourBarPathProblem(T, timing={"angles": list(th)}, circuit=1)
+    p = PathProblem(T, timing={"angles": list(th)}, circuit=1)
     ev = p.evaluate(p.design_vector(TRUE))
     assert ev.feasible[0] and ev.f[0] == pytest.approx(0.0, abs=1e-25)
     with pytest.raises(ValueError, match="exactly once"):
-        FourBarPathProblem(T, timing={"angles": list(th * 0.9)})
+        PathProblem(T, timing={"angles": list(th * 0.9)})
 
 
 # ---------------------------------------------------------------- settings checks
@@ -300,23 +294,23 @@ def test_closed_prescribed_timing_must_turn_once():
 )
 def test_bad_settings_raise_valueerror(kwargs, match):
     with pytest.raises(ValueError, match=match):
-        FourBarPathProblem(coupler_points(stroke(6)), **kwargs)
+        PathProblem(coupler_points(stroke(6)), **kwargs)
 
 
 def test_bad_targets():
     with pytest.raises(ValueError, match="at least 3"):
-        FourBarPathProblem([[0, 0], [1, 0]])
+        PathProblem([[0, 0], [1, 0]])
     with pytest.raises(ValueError, match="coincide"):
-        FourBarPathProblem([[0, 0], [1, 0], [1, 0], [2, 1]])
+        PathProblem([[0, 0], [1, 0], [1, 0], [2, 1]])
     with pytest.raises(ValueError, match="finite"):
-        FourBarPathProblem([[0, 0], [1, np.nan], [2, 1]])
+        PathProblem([[0, 0], [1, np.nan], [2, 1]])
     with pytest.raises(ValueError, match="shape"):
-        FourBarPathProblem([[0, 0, 1], [1, 0, 1], [2, 1, 1]])
+        PathProblem([[0, 0, 1], [1, 0, 1], [2, 1, 1]])
 
 
 def test_bounds_defaults_and_overrides():
     T = coupler_points(stroke(6))
-    p = FourBarPathProblem(
+    p = PathProblem(
         T,
         bounds={
             "lengths": [0.1, 2.0],
@@ -333,7 +327,7 @@ def test_bounds_defaults_and_overrides():
     assert np.all(p.lower < p.upper)
     assert p.settings()["bounds"]["r2"] == [0.05, 0.5]
     # the settings rebuild the same problem
-    q = FourBarPathProblem(**p.settings())
+    q = PathProblem(**p.settings())
     assert q.variables == p.variables
     np.testing.assert_array_equal(q.lower, p.lower)
 
@@ -341,7 +335,7 @@ def test_bounds_defaults_and_overrides():
 # ------------------------------------------------------------------- describe
 def test_describe_contract():
     th = stroke(7)
-    prob = FourBarPathProblem(coupler_points(th), length_unit="mm")
+    prob = PathProblem(coupler_points(th), length_unit="mm")
     x = true_vector(prob, th)
     d = prob.describe(x)
     json.dumps(d, allow_nan=False)
@@ -361,7 +355,7 @@ def test_describe_contract():
         assert abs(j["C"] - j["D"]) == pytest.approx(TRUE["r4"])
         assert abs(j["D"] - j["A"]) == pytest.approx(TRUE["r1"])
         assert abs(j["P"] - j["B"]) == pytest.approx(math.hypot(TRUE["rcx"], TRUE["rcy"]))
-        k = pose["target"] - 1
+        k = int(pose["label"].split()[-1]) - 1
         assert j["P"] == pytest.approx(complex(*d["points"]["targets"][k]), abs=1e-12)
     assert [c["met"] for c in d["constraints"]] == [True] * len(prob.constraints)
     assert d["path"]["grashof_type"] == "crank_rocker"
@@ -373,7 +367,7 @@ def test_describe_splits_the_curve_at_gaps():
     th = np.array([-0.4, 0.0, 0.4])
     p = fourbar_pose(m["r1"], m["r2"], m["r3"], m["r4"], 0.0, th, sigma=1)
     P = coupler_point(p, m["rcx"], m["rcy"])
-    prob = FourBarPathProblem(np.c_[P.real, P.imag], crank_variables="angles", circuit=1)
+    prob = PathProblem(np.c_[P.real, P.imag], crank_variables="angles", circuit=1)
     x = prob.design_vector({**m, "theta2_1": -0.4, "theta2_2": 0.0, "theta2_3": 0.4})
     d = prob.describe(x)
     curves = [k for k in d["curves"] if k.startswith("coupler_curve")]
@@ -448,7 +442,7 @@ def test_formulation_exact_with_scipy_de_stand_in():
     solutions exist) are matched to objective <= 1e-10, feasibly.
     """
     th = stroke(5)
-    prob = FourBarPathProblem(coupler_points(th))
+    prob = PathProblem(coupler_points(th))
     x = _scipy_de(prob, seed=0, maxiter=500)
     ev = prob.evaluate(x)
     assert ev.feasible[0]
@@ -470,7 +464,7 @@ def _lshade(prob, seed, budget):
 def test_lshade_recovers_known_fourbar_free_timing():
     """Five points of a known coupler curve, free timing: exact in every seed."""
     th = stroke(5)
-    prob = FourBarPathProblem(coupler_points(th))
+    prob = PathProblem(coupler_points(th))
     for seed in (0, 1, 2):
         _, f, feas = _lshade(prob, seed, 100_000)
         assert feas and f <= 1e-10, (seed, f)
@@ -479,7 +473,7 @@ def test_lshade_recovers_known_fourbar_free_timing():
 def test_lshade_recovers_known_fourbar_prescribed_timing():
     """Eight points with prescribed crank increments (well posed): exact in most seeds."""
     th = stroke(8)
-    prob = FourBarPathProblem(
+    prob = PathProblem(
         coupler_points(th), timing={"start": None, "increments": list(np.diff(th))}, circuit=1
     )
     fs = [_lshade(prob, seed, 100_000)[1] for seed in (0, 1, 2)]
@@ -490,7 +484,7 @@ def test_lshade_straight_line():
     """Ten points on a unit straight line: no exact four-bar; a close, feasible one."""
     n = 10
     T = np.c_[np.linspace(0.0, 1.0, n), np.zeros(n)]
-    prob = FourBarPathProblem(T)
+    prob = PathProblem(T)
     x, f, feas = _lshade(prob, 0, 60_000)
     d = prob.describe(x)
     assert feas
@@ -502,7 +496,7 @@ def test_lshade_straight_line():
 def test_lshade_closed_oval():
     """A closed ellipse (semi-axes 1 and 0.5, 12 points, last = first): one crank turn."""
     t = np.linspace(0.0, TWO_PI, 13)
-    prob = FourBarPathProblem(np.c_[np.cos(t), 0.5 * np.sin(t)])
+    prob = PathProblem(np.c_[np.cos(t), 0.5 * np.sin(t)])
     assert prob.closed and prob.n_points == 12
     x, _, feas = _lshade(prob, 0, 60_000)
     d = prob.describe(x)

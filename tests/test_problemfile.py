@@ -27,7 +27,7 @@ from mechsynth.problemfile import (
     path_problem,
     read_targets_csv,
 )
-from mechsynth.problems.path import FourBarPathProblem
+from mechsynth.problems.path import PathProblem
 
 #: fuzz examples per test (raise MECHSYNTH_FUZZ_EXAMPLES for a longer hunt).
 FUZZ = settings(
@@ -95,7 +95,7 @@ def test_examples_load(name, tmp_path):
 def test_path_example_problem():
     spec = parse(example_text("path"))
     p = spec.problem
-    assert isinstance(p, FourBarPathProblem)
+    assert isinstance(p, PathProblem)
     assert p.length_unit == "mm" and p.n_points == 10 and not p.closed
     lo = dict(zip(p.variables, p.lower, strict=True))
     hi = dict(zip(p.variables, p.upper, strict=True))
@@ -193,8 +193,8 @@ def test_degrees_and_radians_give_the_same_problem():
     assert deg.variables == rad.variables and "theta2_start" not in deg.variables
     np.testing.assert_allclose(deg.lower, rad.lower)
     np.testing.assert_allclose(deg.upper, rad.upper)
-    np.testing.assert_allclose(deg._offsets, np.deg2rad([0, 30, 60, 90]))
-    assert deg._start == pytest.approx(10 * DEG)
+    np.testing.assert_allclose(deg.timing._offsets, np.deg2rad([0, 30, 60, 90]))
+    assert deg.timing.start == pytest.approx(10 * DEG)
     assert deg.mu_range == pytest.approx(rad.mu_range)
     X = np.random.default_rng(0).uniform(deg.lower, deg.upper, (32, deg.dim))
     np.testing.assert_allclose(deg.evaluate(X).g, rad.evaluate(X).g)
@@ -205,10 +205,10 @@ def test_timing_modes():
         MINIMAL.replace('"deg"', '"rad"') + '[timing]\nmode = "absolute"\n'
         "angles = [0.1, 0.5, 0.9, 1.3]\n"
     ).problem
-    assert p.timing_mode == "absolute" and p._start == 0.1
+    assert p.timing_mode == "absolute" and p.timing.start == 0.1
     p = parse(MINIMAL + '[timing]\nmode = "increments"\nstep = 20\n').problem
     assert "theta2_start" in p.variables
-    np.testing.assert_allclose(p._offsets, np.deg2rad([0, 20, 40, 60]))
+    np.testing.assert_allclose(p.timing._offsets, np.deg2rad([0, 20, 40, 60]))
     p = parse(MINIMAL + '[timing]\nmode = "free"\nvariables = "angles"\n').problem
     assert p.variables[9:13] == ("theta2_1", "theta2_2", "theta2_3", "theta2_4")
     p = parse(MINIMAL + '[constraints]\ncircuit = -1\ndirection = "cw"\n').problem

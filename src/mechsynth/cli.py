@@ -222,6 +222,12 @@ _path_options = [
     click.option("--unit", type=click.Choice(["mm", "m"]),
                  help="Path problem: length unit of the CSV values  [default: m, or the "
                       "unit the CSV header names]"),
+    click.option("--linkage", "linkage", metavar="NAME|FILE.toml",
+                 help="Path problem: a shipped linkage (mechsynth linkages) or a description "
+                      "file  [default: fourbar]"),
+    click.option("--tracked", metavar="JOINT",
+                 help="Path problem: the joint that must pass the targets  [default: the "
+                      "linkage's first tracked joint]"),
 ]
 
 
@@ -241,13 +247,25 @@ def _from_default(name: str) -> bool:
 
 
 def _path_from_cli(targets: str | None, timing: str | None, unit: str | None,
-                   warn: Console | None) -> Problem:
-    """The path problem of ``--targets/--timing/--unit`` (a unit hint on stderr)."""
+                   warn: Console | None, linkage: str | None = None,
+                   tracked: str | None = None) -> Problem:
+    """The path problem of ``--targets/--timing/--unit/--linkage`` (a unit hint on stderr)."""
+    from .kinematics.linkage import LinkageError
     from .problemfile import path_problem, unit_hint
+    from .problems.path import resolve_linkage
 
     if not targets:
         raise UserError("problem 'path' needs --targets FILE.csv (x,y columns)")
-    problem = path_problem(targets, unit=unit or "m", timing=timing)
+    extra: dict[str, Any] = {}
+    if linkage is not None:
+        try:
+            lk = resolve_linkage(linkage)
+        except LinkageError as e:
+            raise UserError(f"--linkage {linkage}: {e}") from None
+        extra["linkage"] = linkage if not Path(linkage).suffix else lk
+    if tracked is not None:
+        extra["tracked"] = tracked
+    problem = path_problem(targets, unit=unit or "m", timing=timing, **extra)
     if unit is None and warn is not None:
         hint = unit_hint(problem.settings()["targets"], "m", explicit=False)
         if hint:
@@ -349,6 +367,7 @@ def run_cmd(target: str, algorithm: str | None, seed: int, population: int | Non
             generations: int | None, cr: float | None, max_evals: int | None,
             max_time: float | None, length_max: float | None, pivot_box: float | None,
             cranks: str | None, targets: str | None, timing: str | None, unit: str | None,
+            linkage: str | None, tracked: str | None,
             out: str | None, force: bool, allow_roots: tuple[str, ...], quiet: bool,
             as_json: bool, no_plot: bool) -> None:
     """Synthesise a mechanism: TARGET is knee, biped, path, or a problem FILE.toml.
@@ -369,7 +388,9 @@ def run_cmd(target: str, algorithm: str | None, seed: int, population: int | Non
 
         given = [f for f, v in (("--length-max", length_max), ("--pivot-box", pivot_box),
                                  ("--cranks", cranks), ("--targets", targets),
-                                 ("--timing", timing), ("--unit", unit)) if v is not None]
+                                 ("--timing", timing), ("--unit", unit),
+                                 ("--linkage", linkage), ("--tracked", tracked))
+                 if v is not None]
         if given:
             raise UserError(f"{'/'.join(given)}: a problem file sets the problem's settings in "
                             "its own tables (see mechsynth example knee|biped|path)")
@@ -387,10 +408,11 @@ def run_cmd(target: str, algorithm: str | None, seed: int, population: int | Non
         if length_max is not None or pivot_box is not None or cranks is not None:
             raise UserError("--length-max/--pivot-box/--cranks do not apply to 'path'; use a "
                             "problem file's [bounds] (mechsynth example path)")
-        problem = _path_from_cli(targets, timing, unit, err)
+        problem = _path_from_cli(targets, timing, unit, err, linkage, tracked)
     else:
-        if targets or timing or unit:
-            raise UserError("--targets/--timing/--unit apply to the 'path' problem only")
+        if targets or timing or unit or linkage or tracked:
+            raise UserError("--targets/--timing/--unit/--linkage/--tracked apply to the "
+                            "'path' problem only")
         if target not in PROBLEMS:
             build_problem(target)  # the unknown-problem message
         algorithm = algorithm or DEFAULT_ALGORITHM.get(target, "lshade")
@@ -533,8 +555,8 @@ def _settings_for_evaluate(path: str, data: Any, name: str,
 @click.option("--plot", type=click.Path(dir_okay=False), help="Write the picture to this PNG.")
 def evaluate_cmd(problem_name: str, design_file: str, length_max: float | None,
                  pivot_box: float | None, cranks: str | None, targets: str | None,
-                 timing: str | None, unit: str | None, as_json: bool,
-                 plot: str | None) -> None:
+                 timing: str | None, unit: str | None, linkage: str | None,
+                 tracked: str | None, as_json: bool, plot: str | None) -> None:
     """Evaluate a given design (named variables) and print its report.
 
     A result.json (or a front's L*.json) carries the problem's settings (bounds,
@@ -559,15 +581,17 @@ def evaluate_cmd(problem_name: str, design_file: str, length_max: float | None,
             if not targets:
                 raise UserError(f"{design_file}: a path design needs its targets: pass a "
                                 "result.json (it carries them) or --targets FILE.csv")
-            problem = _path_from_cli(targets, timing, unit, err)
+            problem = _path_from_cli(targets, timing, unit, err, linkage, tracked)
         else:
-            if timing or unit:
-                raise UserError("--timing/--unit need --targets")
+            if timing or unit or linkage or tracked:
+                raise UserError("--timing/--unit/--linkage/--tracked need --targets (a "
+                                "result.json carries its own)")
             settings = _settings_for_evaluate(design_file, data, "path", {}, err)
             problem = build_problem("path", **settings)
     else:
-        if targets or timing or unit:
-            raise UserError("--targets/--timing/--unit apply to the 'path' problem only")
+        if targets or timing or unit or linkage or tracked:
+            raise UserError("--targets/--timing/--unit/--linkage/--tracked apply to the "
+                            "'path' problem only")
         cli_settings = _problem_settings(problem_name, length_max=length_max,
                                          pivot_box=pivot_box, cranks=cranks)
         settings = _settings_for_evaluate(design_file, data, problem_name, cli_settings, err)
@@ -614,11 +638,40 @@ def verify_cmd(problem_name: str, as_json: bool) -> None:
 
 @cli.command("example")
 @click.argument("name")
-def example_cmd(name: str) -> None:
+@click.option("--linkage", metavar="NAME",
+              help="path: a problem file for this shipped linkage (mechsynth linkages), its "
+                   "targets taken from the linkage's own curve.")
+def example_cmd(name: str, linkage: str | None) -> None:
     """Print a built-in problem file (knee, biped, path) to stdout."""
     from .problemfile import example_text
 
-    click.echo(example_text(name), nl=False)
+    click.echo(example_text(name, linkage=linkage), nl=False)
+
+
+@cli.command("linkages")
+@click.option("--json", "as_json", is_flag=True, help="One JSON object per linkage.")
+def linkages_cmd(as_json: bool) -> None:
+    """List the shipped linkages (use one with run path --linkage NAME)."""
+    from .kinematics.library import list_linkages, load_linkage
+
+    rows = []
+    for e in list_linkages():
+        lk = load_linkage(e.name)
+        prog = lk.compile()
+        rows.append({"name": e.name, "title": e.title, "links": len(lk.links),
+                     "joints": len(lk.joints), "variables": prog.dim,
+                     "tracked": list(lk.tracked), "source": e.source})
+    if as_json:
+        for r in rows:
+            click.echo(json.dumps(r))
+        return
+    from .report.tables import table_from_rows
+
+    _console().print(table_from_rows(
+        "Shipped linkages (mechsynth run path --linkage NAME; mechsynth example path "
+        "--linkage NAME)", ["name", "title", "links", "variables", "tracked"],
+        [[r["name"], r["title"], r["links"], r["variables"], ", ".join(r["tracked"])]
+         for r in rows], justify_right=False))
 
 
 @cli.command("export")
@@ -737,6 +790,9 @@ def main(argv: list[str] | None = None) -> int:
         return 130
     except click.exceptions.Exit as e:
         return int(e.exit_code or 0)
+    except click.exceptions.NoArgsIsHelpError as e:  # `mechsynth`, `mechsynth runs`: help
+        click.echo(e.ctx.get_help() if e.ctx is not None else cli.get_help(click.Context(cli)))
+        return 0
     except click.UsageError as e:
         cmd = e.ctx.command_path if e.ctx is not None else "mechsynth"
         click.echo(f"error: {_one_line(e.format_message())} (see '{cmd} --help')", err=True)

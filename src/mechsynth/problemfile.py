@@ -20,6 +20,11 @@ Layout
     length = "mm"             # "mm" | "m": every length in the file (and the CSV)
     angle = "deg"             # "deg" | "rad": every angle in the file
 
+    [linkage]                 # path only; default: the four-bar
+    name = "stephenson3"      # a shipped linkage (mechsynth linkages), or
+    file = "my_linkage.toml"  #   a description inside this file's folder
+    tracked = "P"             # optional: the joint that passes the targets
+
     [targets]                 # path (required), knee (optional): one of
     points = [[x, y], ...]    #   inline points, or
     csv = "points.csv"        #   a CSV file inside this file's folder (at most MAX_TARGETS rows)
@@ -120,6 +125,7 @@ __all__ = [
     "ProblemSpec",
     "example_names",
     "example_text",
+    "linkage_example_text",
     "load_problem_file",
     "parse_problem_text",
     "parse_targets_csv",
@@ -131,7 +137,7 @@ __all__ = [
 
 #: problem types a file may name -> "module:Class".
 PROBLEM_TYPES: dict[str, str] = {
-    "path": "mechsynth.problems.path:FourBarPathProblem",
+    "path": "mechsynth.problems.path:PathProblem",
     "knee": "mechsynth.problems.knee:KneeProblem",
     "biped": "mechsynth.problems.biped:BipedProblem",
 }
@@ -185,7 +191,6 @@ _PATH_SWITCHES = (
     "motion_assembly",
     "transmission",
 )
-_LENGTH_BOUNDS = ("lengths", "r1", "r2", "r3", "r4")
 
 
 # =============================================================== the spec
@@ -878,6 +883,7 @@ def load_problem_file(path: str | Path, allowed_roots: Sequence[str | Path] = ()
 _TOP_KEYS = (
     "problem",
     "units",
+    "linkage",
     "targets",
     "timing",
     "constraints",
@@ -899,7 +905,7 @@ def _build(ctx: _Ctx, data: dict[str, Any], base: Path) -> ProblemSpec:
             show_found=False,
         )
     ptype = _choice(ctx, prob["type"], ("problem", "type"), tuple(PROBLEM_TYPES))
-    if "mechanism" in prob:
+    if "mechanism" in prob and not (ptype == "path" and "linkage" in data):
         mech = _choice(ctx, prob["mechanism"], ("problem", "mechanism"), tuple(MECHANISMS.values()))
         if mech != MECHANISMS[ptype]:
             raise ctx.fail(
@@ -1005,6 +1011,34 @@ def _targets_section(
     return pts, tg
 
 
+def _linkage_section(ctx: _Ctx, v: Any, base: Path) -> dict[str, Any]:
+    """``[linkage]``: a shipped linkage by ``name`` or a description ``file``, ``tracked``."""
+    from .kinematics.library import list_linkages
+    from .kinematics.linkage import LinkageError, read_linkage
+
+    lk = _table(ctx, v, ("linkage",))
+    _keys(ctx, lk, ("linkage",), ("name", "file", "tracked"))
+    if ("name" in lk) == ("file" in lk):
+        raise ctx.fail(("linkage",), "give exactly one of 'name' and 'file'", list(lk),
+                       'name = "stephenson3" (mechsynth linkages) or file = "my.toml"',
+                       show_found=False)
+    out: dict[str, Any] = {}
+    if "name" in lk:
+        names = [e.name for e in list_linkages()]
+        out["linkage"] = _choice(ctx, lk["name"], ("linkage", "name"), tuple(names))
+    else:
+        name = _string(ctx, lk["file"], ("linkage", "file"))
+        p = contained_path(ctx, ("linkage", "file"), name, base, "linkage description")
+        _read_text(p, "linkage description")  # size and existence, one message
+        try:
+            out["linkage"] = read_linkage(p).to_dict()
+        except LinkageError as e:
+            raise UserError(f"{ctx.source}: [linkage] key 'file': {e}") from None
+    if "tracked" in lk:
+        out["tracked"] = _string(ctx, lk["tracked"], ("linkage", "tracked"))
+    return out
+
+
 def _path_settings(
     ctx: _Ctx,
     data: dict[str, Any],
@@ -1029,6 +1063,15 @@ def _path_settings(
             '[targets] with points = [[x, y], ...] or csv = "file.csv"',
             show_found=False,
         )
+    if "linkage" in data:
+        settings.update(_linkage_section(ctx, data["linkage"], base))
+        if "mechanism" in prob:
+            mech = _string(ctx, prob["mechanism"], ("problem", "mechanism"))
+            name = settings["linkage"] if isinstance(settings["linkage"], str) else \
+                settings["linkage"]["linkage"]["name"]
+            if mech != name:
+                raise ctx.fail(("problem", "mechanism"), "names another linkage than [linkage]",
+                               mech, repr(name))
     min_pts = int(getattr(cls, "min_targets", 3))
     pts, tg = _targets_section(ctx, data, lunit, base, min_pts, ("closed",))
     settings["targets"] = pts
@@ -1136,12 +1179,14 @@ def _path_settings(
                 f"{ctx.source}: invalid problem settings for type 'path': {e}"
             ) from None
         allowed = list(probe.bound_keys())
+        kinds = {v.name: v.kind for v in probe.program.variables}
         out: dict[str, list[float]] = {}
         for k, v in bd.items():
             if k not in allowed:
                 raise ctx.fail(("bounds", k), "unknown bounds key", k, ", ".join(allowed))
             is_inc = k.startswith("dtheta2")
-            iv = _interval(ctx, v, ("bounds", k), positive=k in _LENGTH_BOUNDS)
+            iv = _interval(ctx, v, ("bounds", k),
+                           positive=k == "lengths" or kinds.get(k) == "length")
             if is_inc and iv[0] < 0.0:
                 raise ctx.fail(
                     ("bounds", k),
@@ -1149,7 +1194,7 @@ def _path_settings(
                     v,
                     "[min, max] with 0 <= min < max (the direction is set apart)",
                 )
-            if re.match(r"d?theta", k):
+            if kinds.get(k) == "angle" or (k not in kinds and re.match(r"d?theta2", k)):
                 iv = [iv[0] * ak, iv[1] * ak]
             out[k] = iv
         if out:
@@ -1252,7 +1297,7 @@ def path_problem(
     timing: str | Mapping[str, Any] | None = None,
     **settings: Any,
 ) -> Problem:
-    """A :class:`~mechsynth.problems.path.FourBarPathProblem` for the command line.
+    """A :class:`~mechsynth.problems.path.PathProblem` for the command line.
 
     ``mechsynth run path --targets points.csv [--timing ...]``.
 
@@ -1267,19 +1312,19 @@ def path_problem(
     timing : str or mapping, optional
         A :func:`parse_timing` string, or the problem's ``timing`` mapping (rad).
     **settings
-        Further :class:`~mechsynth.problems.path.FourBarPathProblem` settings.
+        Further :class:`~mechsynth.problems.path.PathProblem` settings.
 
     Raises
     ------
     UserError
         On a bad CSV, timing string or setting.
     """
-    from .problems.path import FourBarPathProblem
+    from .problems.path import PathProblem
 
     if unit not in LENGTH_UNITS:
         raise UserError(f"unknown length unit {unit!r}; allowed: mm, m")
     if isinstance(targets, str | Path):
-        pts = read_targets_csv(targets, unit=unit, min_points=FourBarPathProblem.min_targets)
+        pts = read_targets_csv(targets, unit=unit, min_points=PathProblem.min_targets)
         where = str(targets)
     else:
         pts = np.asarray(targets, dtype=float)
@@ -1289,7 +1334,7 @@ def path_problem(
     else:
         tim = dict(timing)
     try:
-        return FourBarPathProblem(pts, timing=tim, length_unit=unit, **settings)
+        return PathProblem(pts, timing=tim, length_unit=unit, **settings)
     except _CAUGHT as e:
         raise UserError(f"{where}: {e}") from None
 
@@ -1328,14 +1373,158 @@ def example_names() -> tuple[str, ...]:
     return EXAMPLES
 
 
-def example_text(name: str) -> str:
+def example_text(name: str, linkage: str | None = None) -> str:
     """The text of a shipped example problem file (``mechsynth example NAME``).
+
+    ``linkage`` (path only) gives a path problem for that shipped linkage
+    (:func:`linkage_example_text`).
 
     Raises
     ------
     UserError
-        For an unknown name.
+        For an unknown name, or a linkage with a problem other than path.
     """
     if name not in EXAMPLES:
         raise UserError(f"unknown example {name!r}; allowed: {', '.join(EXAMPLES)}")
+    if linkage is not None:
+        if name != "path":
+            raise UserError(f"--linkage applies to 'example path', not {name!r}")
+        return linkage_example_text(linkage)
     return resources.files("mechsynth.examples").joinpath(f"{name}.toml").read_text("utf-8")
+
+
+def _true_design(problem: Any, program: Any, q: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The design vector of ``problem`` that is ``program``'s default design at inputs ``q``."""
+    d = dict(zip(program.columns, program.default_design(), strict=True))
+    fixed = {v.name: v.value for v in program.variables if v.value is not None}
+    x = np.zeros(problem.dim)
+    for i, v in enumerate(problem.variables):
+        if v in d:
+            x[i] = d[v]
+        elif v.startswith("dtheta2_"):
+            x[i] = q[1] - q[0]
+        elif v == "theta2_1":
+            x[i] = q[0]
+        elif v == "rotation":
+            x[i] = 1.0
+        else:  # a circuit sign made free
+            x[i] = fixed.get(v, 1.0) or 1.0
+    return x
+
+
+def linkage_example_text(name: str, n_points: int = 12) -> str:
+    """A commented path problem file for the shipped linkage ``name``.
+
+    Its targets are ``n_points`` points of the linkage's own tracked-point curve
+    at its default design (inputs evenly over its declared range), so the file
+    runs as printed and has an exact solution (objective 0): the constraints
+    and bounds it sets are those the default design meets (a double-rocker is
+    not asked to be a crank-rocker; Jansen's linkage gets its own transmission
+    range).
+
+    Raises
+    ------
+    UserError
+        For a name that is not a shipped linkage.
+    """
+    from .kinematics.library import list_linkages, load_linkage
+    from .problems.path import PathProblem
+
+    if name not in {e.name for e in list_linkages()}:
+        raise UserError(f"unknown linkage {name!r}; shipped: "
+                        f"{', '.join(e.name for e in list_linkages())} (mechsynth linkages)")
+    lk = load_linkage(name)
+    prog = lk.compile()
+    lo, hi = prog.input_range or (0.0, 2 * math.pi)
+    full = prog.input_kind == "crank" and math.isclose(hi - lo, 2 * math.pi)
+    q = np.linspace(lo, hi, n_points, endpoint=not full)
+    tracked = lk.tracked[0] if lk.tracked else prog.joints[-1]
+    z = prog(prog.default_design()[None, :], q).point(tracked)[0]
+    if not np.all(np.isfinite(z)):  # pragma: no cover - the library tests forbid it
+        raise UserError(f"linkage {name!r}: its default design does not assemble over its range")
+    pts = np.c_[z.real, z.imag]
+    closed = bool(full)
+    probe = PathProblem(pts, linkage=name, tracked=tracked, closed=closed)
+    x = _true_design(probe, prog, q)
+    # bounds that hold the default design (a pivot can lie far from its curve)
+    extra: dict[str, tuple[float, float]] = {}
+    for i, v in enumerate(probe.variables):
+        if not probe.lower[i] <= x[i] <= probe.upper[i]:
+            span = max(probe.upper[i] - probe.lower[i], 2.0 * abs(x[i]))
+            extra[v] = (min(probe.lower[i], x[i] - 0.5 * span),
+                        max(probe.upper[i], x[i] + 0.5 * span))
+            if probe.program.variable(v).kind == "length":
+                extra[v] = (min(probe.lower[i], 0.5 * x[i]), max(probe.upper[i], 2.0 * x[i]))
+    probe = PathProblem(pts, linkage=name, tracked=tracked, closed=closed, bounds=extra)
+    g = dict(zip(probe.constraint_names, probe.evaluate(x).g[0], strict=True))
+    rep = probe.report(x)
+    switch = {k: all(v <= 0 for c, v in g.items() if c.split("[")[0] == k)
+              for k in ("grashof", "crank_shortest")}
+    mu_lo = math.floor(min(20.0, rep.metrics["transmission_min_deg"] or 20.0) - 2.0)
+    mu_hi = math.ceil(max(160.0, rep.metrics["transmission_max_deg"] or 160.0) + 2.0)
+    mu_lo, mu_hi = max(mu_lo, 0), min(mu_hi, 180)
+    kinds = {v.name: v.kind for v in probe.program.variables}
+    bounds = "\n".join(
+        f"{k} = [{(math.degrees(a) if kinds.get(k) == 'angle' else a):.12g}, "
+        f"{(math.degrees(b) if kinds.get(k) == 'angle' else b):.12g}]"
+        for k, (a, b) in extra.items())
+    rows = ",\n".join("  " + ", ".join(f"[{v.real:.12g}, {v.imag:.12g}]" for v in z[i:i + 3])
+                      for i in range(0, z.size, 3))
+    title = lk.title or lk.name
+    unit = lk.length_unit if lk.length_unit in LENGTH_UNITS else "m"
+    return f"""# mechsynth problem file: path generation with the shipped linkage '{lk.name}'.
+#
+# {title}
+# Source: {lk.source or "mechsynth"}
+#
+# Find the dimensions of this linkage (every design variable of its
+# description, with bounds scaled to the targets) and the crank angles at
+# which its tracked point {tracked} passes the {z.size} target points below.  The
+# targets are points of the linkage's own curve at its default design, so an
+# exact solution exists (objective 0).  `mechsynth linkages` lists the shipped
+# linkages; [linkage] file = "my.toml" takes your own description.
+#
+# Run it with:   mechsynth run this-file.toml
+
+[problem]
+type = "path"
+title = "{title}: {z.size} points of its own curve"
+
+[linkage]
+name = "{lk.name}"
+tracked = "{tracked}"
+
+[units]
+length = "{unit}"
+angle = "deg"
+
+[targets]
+points = [
+{rows},
+]
+closed = {"true" if closed else "false"}
+
+[timing]
+mode = "free"
+
+[constraints]
+# Grashof and the crank as shortest link make the input four-bar a
+# crank-rocker (off where the default design is not one); every dyad must stay
+# assembled between the targets, with its transmission angle in the range.
+grashof = {"true" if switch["grashof"] else "false"}
+crank_shortest = {"true" if switch["crank_shortest"] else "false"}
+motion_assembly = true
+transmission = true
+transmission_range = [{mu_lo}, {mu_hi}]
+circuit = "free"
+{"" if not extra else chr(10) + "[bounds]  # widened to hold the default design" + chr(10) + bounds}
+
+[algorithm]
+name = "lshade"
+seed = 1
+[algorithm.settings]
+max_evaluations = 200000
+
+[output]
+dir = "out/path-{lk.name}"
+"""

@@ -13,7 +13,7 @@ __all__ = ["PROBLEMS", "Constraint", "DesignError", "Problem", "get_problem"]
 PROBLEMS: dict[str, str] = {
     "knee": "mechsynth.problems.knee:KneeProblem",
     "biped": "mechsynth.problems.biped:BipedProblem",
-    "path": "mechsynth.problems.path:FourBarPathProblem",
+    "path": "mechsynth.problems.path:PathProblem",
 }
 
 

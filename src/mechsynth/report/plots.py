@@ -1,11 +1,10 @@
-"""Result pictures drawn from a problem's ``describe()`` report.
+"""Result pictures drawn from the typed design report.
 
-The report contract (see :meth:`mechsynth.problems.base.Problem.describe`):
-``points`` (targets, generated), ``curves`` (named polylines), ``poses``
-(named mechanism positions: joints, links, ternary links).  Plotting is generic
-over it, so every problem gets the same two panels: (a) targets vs generated
-points over the full-cycle curves (like Figure 6a of seed 000 / Figure 7 of
-seed 002), (b) the mechanism drawn at its named positions (Figure 6b / Figure 6).
+Generic over :class:`~mechsynth.problems.report.DesignReport`, so every problem
+gets the same two panels: (a) targets vs generated points (paired by index)
+over the full-cycle curves (like Figure 6a of seed 000 / Figure 7 of seed
+002), (b) the mechanism drawn at its named poses: bars, plates, the ground link
+drawn as ground, ground pivots and the tracked point (Figure 6b / Figure 6).
 """
 
 from __future__ import annotations
@@ -20,98 +19,115 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
+from ..problems.report import DesignReport, Pose
+
 __all__ = ["plot_report"]
 
 _POSE_COLOURS = ["tab:blue", "tab:orange", "tab:green", "tab:purple", "tab:brown"]
 
 
 def _xy(pts: Any) -> np.ndarray:
-    a = np.array([[np.nan if v is None else v for v in p] for p in pts or []], dtype=float)
+    a = np.array([[np.nan, np.nan] if p is None else [np.nan if v is None else v for v in p]
+                  for p in pts or []], dtype=float)
     return a.reshape(-1, 2)
 
 
-def _draw_points(ax: Any, report: Mapping[str, Any]) -> None:
-    curves = report.get("curves", {}) or {}
+def _draw_points(ax: Any, rep: DesignReport) -> None:
     first = True
-    for name, pts in curves.items():
+    for name, pts in rep.curves.items():
         xy = _xy(pts)
         if xy.size == 0 or name.startswith("flexion"):
             continue
         ax.plot(xy[:, 0], xy[:, 1], ":", color="0.4", lw=1.0, label=name if first else None)
         first = False
-    points = report.get("points", {}) or {}
-    tg = _xy(points.get("targets"))
-    gen = _xy(points.get("generated"))
-    if gen.size and tg.size and len(gen) == len(tg):
-        for (x1, y1), (x2, y2) in zip(tg, gen, strict=True):
-            ax.plot([x1, x2], [y1, y2], "-", color="tab:red", lw=0.8, alpha=0.6)
+    for p in rep.points:  # each target joined to the point generated for it
+        if p.generated is not None:
+            ax.plot([p.target[0], p.generated[0]], [p.target[1], p.generated[1]], "-",
+                    color="tab:red", lw=0.8, alpha=0.6)
+    tg = _xy(rep.targets)
+    gen = _xy([g for g in rep.generated if g is not None])
     if tg.size:
         ax.plot(tg[:, 0], tg[:, 1], "o", ms=7, mfc="none", mec="tab:red", label="targets")
-        for i, (x, y) in enumerate(tg, 1):
-            ax.annotate(str(i), (x, y), textcoords="offset points", xytext=(4, 4), fontsize=7)
+        for p in rep.points:
+            ax.annotate(str(p.index), p.target, textcoords="offset points", xytext=(4, 4),
+                        fontsize=7)
     if gen.size:
         ax.plot(gen[:, 0], gen[:, 1], "s", ms=4, color="k", label="generated")
 
 
-def _draw_pose(ax: Any, pose: Mapping[str, Any], colour: str, label: str) -> None:
-    joints = {k: v for k, v in (pose.get("joints") or {}).items() if v is not None}
-    for tri in pose.get("ternary", []) or []:
-        if all(j in joints and None not in joints[j] for j in tri):
-            xy = np.array([joints[j] for j in tri], dtype=float)
-            ax.fill(xy[:, 0], xy[:, 1], color=colour, alpha=0.18, lw=0)
+def _draw_pose(ax: Any, pose: Pose, colour: str, label: str, names: bool) -> None:
+    """Bars as lines, plates as filled polygons, the ground link as ground."""
+    js = pose.joints
     first = True
-    for a, b in pose.get("links", []) or []:
-        if a in joints and b in joints and None not in joints[a] and None not in joints[b]:
-            (x1, y1), (x2, y2) = joints[a], joints[b]
-            ax.plot([x1, x2], [y1, y2], "-", color=colour, lw=2, label=label if first else None)
-            first = False
-    for name, p in joints.items():
-        if None in p:
+    for lname, members in pose.links.items():
+        pts = [js[j] for j in members if j in js]
+        if len(pts) < 2:
             continue
-        ax.plot(p[0], p[1], "o", ms=4, mfc="white", mec=colour)
-        ax.annotate(name, (p[0], p[1]), textcoords="offset points", xytext=(3, 3), fontsize=7)
+        xy = np.array(pts, dtype=float)
+        if lname == "ground":
+            ax.plot(xy[:, 0], xy[:, 1], "-", color="0.45", lw=4, alpha=0.35, zorder=1,
+                    solid_capstyle="round")
+            continue
+        if len(pts) > 2:
+            ax.fill(xy[:, 0], xy[:, 1], color=colour, alpha=0.18, lw=0)
+            xy = np.vstack([xy, xy[:1]])
+        ax.plot(xy[:, 0], xy[:, 1], "-", color=colour, lw=2, label=label if first else None)
+        first = False
+    for j in pose.ground:
+        if j in js:
+            ax.plot(*js[j], marker="^", ms=10, color="0.3", zorder=2)
+    for name, p in js.items():
+        mark = "*" if name in pose.tracked else "o"
+        ax.plot(p[0], p[1], mark, ms=7 if mark == "*" else 4, mfc="white", mec=colour, zorder=3)
+        if names:
+            ax.annotate(name, p, textcoords="offset points", xytext=(3, 3), fontsize=7)
 
 
-def _focus(ax: Any, report: Mapping[str, Any]) -> None:
-    """Frame the precision points (a polode can run off to infinity)."""
-    pts = report.get("points", {}) or {}
-    xy = np.concatenate([_xy(pts.get("targets")), _xy(pts.get("generated"))])
+def _frame(ax: Any, xy: np.ndarray, pad: float) -> None:
+    """Square, equal-aspect view of the finite points ``xy`` with ``pad`` around."""
     xy = xy[np.isfinite(xy).all(axis=1)]
     if len(xy) < 2:
         return
     lo, hi = xy.min(axis=0), xy.max(axis=0)
     size = max(float((hi - lo).max()), 1e-12)
     c = 0.5 * (lo + hi)
-    half = 0.5 * size * 1.6
+    half = 0.5 * size * (1.0 + 2.0 * pad)
     ax.set_aspect("equal", adjustable="box")
     ax.set_xlim(c[0] - half, c[0] + half)
     ax.set_ylim(c[1] - half, c[1] + half)
 
 
 def plot_report(
-    report: Mapping[str, Any],
+    report: Mapping[str, Any] | DesignReport,
     path: str | os.PathLike[str],
     title: str = "",
     unit: str = "",
 ) -> None:
-    """Write the two-panel result picture of one design to ``path`` (PNG)."""
-    poses = report.get("poses", {}) or {}
+    """Write the two-panel result picture of one design to ``path`` (PNG).
+
+    (a) frames the targets and generated points (a polode can run off to
+    infinity); (b) frames the mechanism itself, so a small linkage is not lost
+    in the frame of far targets.
+    """
+    rep = report if isinstance(report, DesignReport) else DesignReport.from_dict(report)
     fig, axes = plt.subplots(1, 2, figsize=(12, 5.6))
     ax = axes[0]
-    _draw_points(ax, report)
+    _draw_points(ax, rep)
     ax.set_title("(a) targets vs generated, full-cycle curve")
-    ax.set_aspect("equal", adjustable="datalim")
-    _focus(ax, report)
+    _frame(ax, np.concatenate([_xy(rep.targets),
+                               _xy([g for g in rep.generated if g is not None])]), 0.3)
     ax.legend(loc="best", fontsize=8)
     ax = axes[1]
-    tg = _xy((report.get("points", {}) or {}).get("targets"))
+    joints = [p for pose in rep.poses.values() for p in pose.joints.values()]
+    tg = _xy(rep.targets)
+    for i, (name, pose) in enumerate(rep.poses.items()):
+        _draw_pose(ax, pose, _POSE_COLOURS[i % len(_POSE_COLOURS)], name, names=i == 0)
+    view = _xy(joints) if joints else tg
+    _frame(ax, view, 0.15)
     if tg.size:
         ax.plot(tg[:, 0], tg[:, 1], "o", ms=5, mfc="none", mec="tab:red", alpha=0.5,
                 label="targets")
-    for i, (name, pose) in enumerate(poses.items()):
-        _draw_pose(ax, pose, _POSE_COLOURS[i % len(_POSE_COLOURS)], name)
-    ax.set_title("(b) mechanism")
-    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_title("(b) mechanism (ground ▲, tracked point ★)")
     ax.legend(loc="best", fontsize=8)
     for ax in axes:
         ax.grid(True, lw=0.3)

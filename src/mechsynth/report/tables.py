@@ -60,18 +60,19 @@ def table_from_rows(
 
 
 def print_points(console: Console, report: Mapping[str, Any], unit: str) -> None:
-    """Targets, generated points and their distances."""
-    pts = report.get("points", {}) or {}
-    tg, gen = pts.get("targets") or [], pts.get("generated") or []
-    if not tg:
+    """Targets, generated points (paired by index) and their distances."""
+    from ..problems.report import DesignReport
+
+    try:
+        rep = DesignReport.from_dict(report)
+    except ValueError:
+        return
+    if not rep.points:
         return
     rows = []
-    for i, t in enumerate(tg):
-        g = gen[i] if i < len(gen) else [None, None]
-        d = None
-        if None not in g and None not in t:
-            d = math.hypot(g[0] - t[0], g[1] - t[1])
-        rows.append([i + 1, t[0], t[1], g[0], g[1], d])
+    for p in rep.points:
+        g = p.generated or (None, None)
+        rows.append([p.index, p.target[0], p.target[1], g[0], g[1], p.distance])
     console.print(
         table_from_rows(
             "Precision points",
