@@ -8,7 +8,8 @@
   command writes must exist afterwards (:data:`WRITES`).
 * The quick start's install-and-run line runs its ``mechsynth`` part (the
   install is what CI itself does on a fresh clone: ``.ci/run``).
-* Every ``python`` block runs, in order, in one namespace.
+* Every ``python`` block runs, in order, in one namespace; every ``toml`` block
+  parses (a linkage description compiles).
 * Every ``python benchmarks/…`` command is checked by its own argument parser
   (the arguments must be accepted; the benchmark itself is run by hand).
 
@@ -235,3 +236,18 @@ def test_python_blocks_run(tmp_path, monkeypatch):
     ns: dict[str, Any] = {"__name__": "__readme__"}
     for block in _code_blocks("python"):
         exec(compile(block, "README.md", "exec"), ns)
+
+
+def test_toml_blocks_parse():
+    """Every TOML block is a valid linkage description (or problem file) as written."""
+    from mechsynth.kinematics.linkage import linkage_from_toml
+    from mechsynth.problemfile import parse_problem_text
+
+    blocks = _code_blocks("toml")
+    assert blocks
+    for block in blocks:
+        if "[joints]" in block:
+            prog = linkage_from_toml(block).compile()
+            assert prog.mobility == 1
+        else:
+            parse_problem_text(block)

@@ -382,6 +382,10 @@ class PathProblem(Problem):
             dup = sorted({n for n in names if names.count(n) > 1})
             raise ValueError(f"path: linkage variable(s) {', '.join(dup)} clash with the "
                              "timing variables; rename them in the description")
+        if not names:
+            raise ValueError(f"path: linkage {base.name!r} with this timing has no design "
+                             "variable left (every dimension fixed, timing prescribed): "
+                             "nothing to synthesise")
         self.variables = tuple(names)
         self.timing.bind(self.variables)
         self._prog_idx = np.array([self.variables.index(c) for c in cols], dtype=np.intp)
