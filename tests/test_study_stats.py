@@ -114,7 +114,7 @@ def test_report_of_a_study(tmp_path: Path) -> None:
     spec = load_study(p)
     run_study(spec, out=tmp_path / "o", executor=SerialExecutor())
     files = write_report(spec, out=tmp_path / "o")
-    assert files.tables.metrics == ()  # the fake problem has no default metrics
+    assert files.tables.metrics == ("rms",)  # the headline metric (a legacy RMS here)
     assert len(files.tables.runs) == 6
     for f in (files.cells_csv, files.runs_csv, files.markdown):
         assert f.exists() and f.stat().st_size > 0
@@ -140,3 +140,14 @@ def test_cr_sweep_preset_reduced(tmp_path: Path, monkeypatch: pytest.MonkeyPatch
     with (tmp_path / "crs" / "runs.csv").open() as fh:
         runs = list(csv.DictReader(fh))
     assert len(runs) == 10 and {"J_best", "inf_percent", "metric.d_mean"} <= set(runs[0])
+
+
+def test_a_path_study_shows_the_rms_column(tmp_path: Path) -> None:
+    """The tables show each problem's declared headline metric (the path's rms_distance)."""
+    from mechsynth.study.stats import study_tables
+
+    runs = [{"cell": 0, "run_index": k, "problem": "path", "feasible": True, "objective": 1.0,
+             "metrics": {"rms_distance": 0.5 + k, "objective": 1.0}, "params": {},
+             "cell_label": "c", "result": {"report": {"headline": "rms_distance"}}}
+            for k in range(2)]
+    assert study_tables(runs).metrics == ("rms_distance",)

@@ -23,7 +23,7 @@ from __future__ import annotations
 import csv
 import json
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -48,12 +48,22 @@ POP_COLUMNS: tuple[tuple[str, str], ...] = (
     ("inf_percent", "INF %"),
 )
 
-#: run metrics shown by default per problem (d̄ and σ_d of Table 5 for the biped).
+#: run metrics shown by default per problem instead of its report's headline metric
+#: (d̄ and σ_d of Table 5 for the biped, whose headline J is the objective itself).
 DEFAULT_METRICS: dict[str, tuple[str, ...]] = {
     "biped": ("d_mean", "d_std"),
-    "knee": ("rms",),
-    "path": ("rms",),
 }
+
+
+def _headline(run: Mapping[str, Any]) -> str | None:
+    """The headline metric a run's report declares (RMS distance, J, ...)."""
+    result = run.get("result")
+    if isinstance(result, Mapping):
+        rep = result.get("report")
+        if isinstance(rep, Mapping) and isinstance(rep.get("headline"), str):
+            return rep["headline"]
+    m = run.get("metrics") or {}
+    return next((k for k in ("rms", "rms_distance", "J") if k in m), None)
 
 
 def _f(v: Any) -> float | None:
@@ -107,8 +117,8 @@ def study_tables(
     if metrics is None:
         seen: dict[str, None] = {}
         for r in runs:
-            for m in DEFAULT_METRICS.get(r["problem"], ()):
-                if m in (r.get("metrics") or {}):
+            for m in DEFAULT_METRICS.get(r["problem"], (_headline(r),)):
+                if m is not None and m in (r.get("metrics") or {}):
                     seen[m] = None
         metrics = tuple(seen)
     metrics = tuple(metrics)
