@@ -705,22 +705,8 @@ def animate_cmd(result_file: str, out: str | None, n_frames: int, fps: int) -> N
     RESULT.json is a result.json or an `evaluate --json` output: the problem is
     rebuilt from its `problem` and `problem_settings`, the design from `design`.
     """
-    data = _read_json(result_file)
-    if not isinstance(data, dict) or not isinstance(data.get("problem"), str) \
-            or not isinstance(data.get("design"), dict):
-        raise UserError(f"{result_file}: not a mechsynth result (no 'problem' and 'design')")
-    name = data["problem"]
-    if name not in PROBLEMS:
-        raise UserError(f"{result_file}: unknown problem '{name}'; known problems: "
-                        f"{', '.join(sorted(PROBLEMS))}")
-    settings = data.get("problem_settings") or {}
-    if not isinstance(settings, dict):
-        raise UserError(f"{result_file}: 'problem_settings' must be an object")
-    try:
-        problem = build_problem(name, **settings)
-    except UserError as e:
-        raise UserError(f"{result_file}: {e}") from None
-    x = problem.design_vector(design_from(result_file, data, problem), where=result_file)
+    data, problem, x = _result_problem(result_file)
+    name = problem.name
     gif = Path(out) if out else Path(result_file).with_suffix(".gif")
     from .outputs import check_output_file
 
@@ -746,6 +732,55 @@ def animate_cmd(result_file: str, out: str | None, n_frames: int, fps: int) -> N
     missing = sum(1 for f in cycle["frames"] if len(f["joints"]) < len(names))
     click.echo(f"wrote {gif} ({n_frames} frames, {fps} fps"
                + (f"; {missing} frames not assembled)" if missing else ")"))
+
+
+def _result_problem(result_file: str) -> tuple[dict[str, Any], Problem, Any]:
+    """A result file's data, its problem rebuilt from its settings, and its design vector."""
+    data = _read_json(result_file)
+    if not isinstance(data, dict) or not isinstance(data.get("problem"), str) \
+            or not isinstance(data.get("design"), dict):
+        raise UserError(f"{result_file}: not a mechsynth result (no 'problem' and 'design')")
+    name = data["problem"]
+    if name not in PROBLEMS:
+        raise UserError(f"{result_file}: unknown problem '{name}'; known problems: "
+                        f"{', '.join(sorted(PROBLEMS))}")
+    settings = data.get("problem_settings") or {}
+    if not isinstance(settings, dict):
+        raise UserError(f"{result_file}: 'problem_settings' must be an object")
+    if not isinstance(data.get("report"), dict):
+        raise UserError(f"{result_file}: not a mechsynth result (no 'report' object)")
+    try:
+        problem = build_problem(name, **settings)
+    except UserError as e:
+        raise UserError(f"{result_file}: {e}") from None
+    x = problem.design_vector(design_from(result_file, data, problem), where=result_file)
+    return data, problem, x
+
+
+@cli.command("report")
+@click.argument("result_file", metavar="RESULT.json")
+@click.option("--out", type=click.Path(dir_okay=False),
+              help="HTML file to write (default: RESULT.html beside RESULT.json).")
+@click.option("--frames", "n_frames", type=click.IntRange(8, 3600), default=180,
+              show_default=True, help="Inputs over one cycle the slider steps through.")
+def report_cmd(result_file: str, out: str | None, n_frames: int) -> None:
+    """One self-contained interactive HTML report of a result (opens from disk, no network).
+
+    The linkage at an input chosen with a slider (play, pause, speed), its
+    tracked point's full-cycle curve, the targets with their errors, and the
+    tables: design, metrics, precision points, constraints, convergence history,
+    provenance.
+    """
+    from .outputs import check_output_file
+    from .report.html import write_html
+
+    data, problem, x = _result_problem(result_file)
+    page = Path(out) if out else Path(result_file).with_suffix(".html")
+    check_output_file(page, "--out" if out else "the report")
+    t0 = time.perf_counter()
+    write_html(data, problem.cycle(x, n_frames=n_frames), page)
+    click.echo(f"wrote {page} ({page.stat().st_size / 1e3:.0f} kB, "
+               f"{time.perf_counter() - t0:.2f} s)")
 
 
 def _register_optional() -> None:
