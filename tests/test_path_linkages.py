@@ -144,3 +144,16 @@ def test_an_unassembled_target_keeps_the_pairing():
         assert p.distance is None
     data = rep.to_dict()
     assert len(data["points"]["generated"]) == len(data["points"]["targets"]) == 6
+
+
+def test_discrete_choices_are_reported_as_their_meaning():
+    prob = _exact_problem("stephenson3")
+    prog = load_linkage("stephenson3").compile()
+    q = np.linspace(0.0, 2 * np.pi, 10, endpoint=False)
+    from mechsynth.problemfile import _true_design
+
+    x = _true_design(prob, prog, q)
+    x[prob.variables.index("sigma")] = -0.3
+    choices = prob.report(x).details["choices"]
+    assert choices["sigma"] == "circuit -1 (C right of B→D)"
+    assert choices["tau"] == "circuit +1 (G left of E→F)"

@@ -804,6 +804,32 @@ class PathProblem(Problem):
             r1, r2, r3, r4 = (float(v[0]) for v in self._loop_lengths(ctx, self._loops[0]))
             details["path"]["grashof_type"] = GrashofType(
                 int(grashof_type(r1, r2, r3, r4))).name.lower()
+        # discrete choices in words (the continuous variables behind them are search devices)
+        choices: dict[str, str] = {}
+        for v in self.program.variables:
+            if v.kind != "sign" or v.column is None:
+                continue
+            sgn = signs[v.name]
+            users = [j for j in self.linkage.joints
+                     if isinstance(j.placement, RRR | RRP | Rigid)
+                     and getattr(j.placement, "sign", None) == v.name]
+            where = []
+            for j in users:
+                pj = j.placement
+                if isinstance(pj, RRR):
+                    side = "left" if sgn > 0 else "right"
+                    where.append(f"{j.name} {side} of {pj.p1}→{pj.p2}")
+                elif isinstance(pj, Rigid):
+                    side = "left" if sgn > 0 else "right"
+                    where.append(f"{j.name} {side} of {pj.frame[0]}→{pj.frame[1]}")
+                else:
+                    where.append(f"{j.name} {'further along' if sgn > 0 else 'back along'} "
+                                 "its line")
+            choices[v.name] = f"circuit {sgn:+.0f}" + (f" ({', '.join(where)})" if where else "")
+        if "rotation" in self.variables:
+            choices["rotation"] = ("counter-clockwise" if ctx.direction[0, 0] > 0
+                                   else "clockwise") + " input rotation"
+        details["choices"] = choices
         notes = []
         if self.dropped_last:
             notes.append(f"the last target repeats the first: the path is closed and the "

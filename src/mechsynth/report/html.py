@@ -210,7 +210,8 @@ def write_html(result: Mapping[str, Any], cycle: Mapping[str, Any],
     }
     blob = json.dumps(data, allow_nan=False, separators=(",", ":")).replace("</", "<\\/")
     title = f"{result.get('problem')} / {result.get('algorithm', 'evaluate')}"
-    design = [[k, v] for k, v in (result.get("design") or {}).items()]
+    choices = rep.details.get("choices") or {}
+    design = [[k, v, choices.get(k, "")] for k, v in (result.get("design") or {}).items()]
     metrics = [[k, v, rep.metric_units.get(k, "")] for k, v in rep.metrics.items()]
     points = [[p.index, p.target[0], p.target[1],
                None if p.generated is None else p.generated[0],
@@ -245,7 +246,7 @@ def write_html(result: Mapping[str, Any], cycle: Mapping[str, Any],
 <p class="note">Dashed: the tracked point over a full cycle; red: the targets and each error;
 hatched: the ground. Hover a joint or a link for its name and size (lengths in
 {html.escape(unit)}).</p>
-<div class="grid"><div><h2>Design</h2>{_table(["variable", "value"], design)}</div>
+<div class="grid"><div><h2>Design</h2>{_table(["variable", "value", "meaning"], design)}</div>
 <div><h2>Metrics</h2>{_table(["metric", "value", "unit"], metrics)}
 <h2>Convergence (best feasible objective, log10, against evaluations)</h2>
 <svg id="history" width="570" height="200" style="border:1px solid #ddd"></svg></div></div>

@@ -134,7 +134,12 @@ def print_result(console: Console, res: Mapping[str, Any], constraints: str = "a
         head.append(("length unit", unit))
     console.print(table_from_rows("Result", ["", "value"], head))
     design = res.get("design", {})
-    console.print(table_from_rows("Design", ["variable", "value"], list(design.items())))
+    choices = (res.get("report") or {}).get("choices") or {}
+    if choices:  # discrete choices printed as their meaning, beside the variable
+        console.print(table_from_rows("Design", ["variable", "value", "meaning"],
+                                      [[k, v, choices.get(k, "")] for k, v in design.items()]))
+    else:
+        console.print(table_from_rows("Design", ["variable", "value"], list(design.items())))
     metrics = res.get("metrics", {})
     if metrics:
         console.print(table_from_rows("Metrics", ["metric", "value"], list(metrics.items())))
