@@ -192,9 +192,13 @@ def _close(v, fd, tol=1e-6):
     fd1 = np.asarray(_fd(f, q, 1e-6))
     fd2 = np.asarray(_fd(f, q, 1e-4))
     smooth = np.all(np.abs(fd1 - fd2) <= 1e-4 * (1 + np.abs(fd1)), axis=0)
-    ok = (np.isfinite(v).all(axis=0) & np.isfinite(fd1).all(axis=0) & smooth
-          & (np.abs(v).max(axis=0) < 1e3))
-    assert ok.mean() > 0.5
+    placed = np.isfinite(v).all(axis=0) & np.isfinite(fd1).all(axis=0)
+    ok = placed & smooth & (np.abs(v).max(axis=0) < 1e3)
+    # most of the positions where the dyad assembles are smooth enough to compare
+    # (a random design may assemble over only part of the turn)
+    if placed.sum() < 4:  # the dyad hardly assembles: nothing to compare
+        return
+    assert ok.sum() >= 0.5 * placed.sum()
     assert np.all(np.abs(v - fd1)[:, ok] <= tol * (1 + np.abs(fd1)[:, ok]))
 
 

@@ -676,19 +676,73 @@ def linkages_cmd(as_json: bool) -> None:
 
 @cli.command("export")
 @click.argument("result_file", metavar="RESULT.json")
-@click.option("--dxf", "dxf_path", type=click.Path(dir_okay=False), required=True,
-              help="Write the mechanism's poses and points as a DXF drawing.")
-def export_cmd(result_file: str, dxf_path: str) -> None:
-    """Export a result (result.json, or an `evaluate --json` output) to CAD."""
-    from .outputs import check_output_file
-    from .report.cad import write_dxf
+@click.option("--dxf", "dxf_path", type=click.Path(dir_okay=False),
+              help="Write the drawing as DXF: the poses, ground, curve, targets and the parts.")
+@click.option("--svg", "svg_path", type=click.Path(dir_okay=False),
+              help="Write the same drawing as SVG.")
+@click.option("--link-width", type=click.FloatRange(min=0, min_open=True),
+              help="Width of the parts' bars and plates (the result's unit)  [default: 8 % "
+                   "of the mean pivot distance]")
+@click.option("--hole", type=click.FloatRange(min=0, min_open=True),
+              help="Pivot hole diameter  [default: 40 % of the link width]")
+def export_cmd(result_file: str, dxf_path: str | None, svg_path: str | None,
+               link_width: float | None, hole: float | None) -> None:
+    """Export a result (result.json, or an `evaluate --json` output) to CAD.
 
-    check_output_file(dxf_path, "--dxf")
+    Besides the assembled linkage at its poses, the drawing holds each link as
+    a part at true scale (a slot-shaped bar, a rounded plate), its pivot holes,
+    names and centre distances, and the layer (z-level) each link goes on so
+    that no two links on one layer collide over the cycle.
+    """
+    from .outputs import check_output_file
+    from .report.bodies import assign_layers
+    from .report.sheet import workshop_sheet
+
+    if not dxf_path and not svg_path:
+        raise UserError("export needs --dxf FILE and/or --svg FILE")
+    for opt, p in (("--dxf", dxf_path), ("--svg", svg_path)):
+        if p:
+            check_output_file(p, opt)
     data = _read_json(result_file)
     if not isinstance(data, dict) or not isinstance(data.get("report"), dict):
         raise UserError(f"{result_file}: not a mechsynth result (no 'report' object)")
-    layers = write_dxf(data["report"], dxf_path, unit=data.get("length_unit", "mm"))
-    click.echo(f"wrote {dxf_path} (layers: {', '.join(layers)})")
+    unit = data.get("length_unit", "mm")
+    sheet = workshop_sheet(data["report"], unit, width=link_width, hole=hole)
+    layers_note = ""
+    if sheet.parts and isinstance(data.get("problem"), str) and data["problem"] in PROBLEMS:
+        _, problem, x = _result_problem(result_file)
+        cyc = problem.cycle(x, n_frames=90)
+        links = next(iter(workshop_pose_links(data["report"]).values()), {})
+        assignment, conflicts = assign_layers(cyc["frames"], links, sheet.parts[0].width)
+        if assignment is None:
+            layers_note = "; no layering within 8 layers avoids every collision"
+        else:
+            sheet = workshop_sheet(data["report"], unit, width=link_width, hole=hole,
+                                   part_layers=assignment)
+            n = 1 + max(assignment.values(), default=0)
+            hits = sum(1 for c in conflicts if c[2] == "collision")
+            layers_note = (f"; {n} layer(s), no two links on one collide over the cycle "
+                           f"({hits} colliding pair(s) kept apart)")
+    written = []
+    if dxf_path:
+        from .report.cad import write_dxf
+
+        layers = write_dxf(sheet, dxf_path)
+        written.append(f"{dxf_path} (layers: {', '.join(layers)})")
+    if svg_path:
+        from .report.svg import write_svg
+
+        write_svg(sheet, svg_path)
+        written.append(str(svg_path))
+    click.echo("wrote " + " and ".join(written) + layers_note)
+
+
+def workshop_pose_links(report: dict[str, Any]) -> dict[str, dict[str, Any]]:
+    """Each pose's named links (the layering needs which joints each link holds)."""
+    from .problems.report import DesignReport
+
+    rep = DesignReport.from_dict(report)
+    return {k: dict(p.links) for k, p in rep.poses.items()}
 
 
 @cli.command("animate")
@@ -747,8 +801,6 @@ def _result_problem(result_file: str) -> tuple[dict[str, Any], Problem, Any]:
     settings = data.get("problem_settings") or {}
     if not isinstance(settings, dict):
         raise UserError(f"{result_file}: 'problem_settings' must be an object")
-    if not isinstance(data.get("report"), dict):
-        raise UserError(f"{result_file}: not a mechsynth result (no 'report' object)")
     try:
         problem = build_problem(name, **settings)
     except UserError as e:
@@ -775,6 +827,8 @@ def report_cmd(result_file: str, out: str | None, n_frames: int) -> None:
     from .report.html import write_html
 
     data, problem, x = _result_problem(result_file)
+    if not isinstance(data.get("report"), dict):
+        raise UserError(f"{result_file}: not a mechsynth result (no 'report' object)")
     page = Path(out) if out else Path(result_file).with_suffix(".html")
     check_output_file(page, "--out" if out else "the report")
     t0 = time.perf_counter()
