@@ -37,7 +37,7 @@ def test_a_bar_is_a_slot_and_a_plate_a_rounded_hull():
     assert bar.joints["B"] == pytest.approx((5.0, 0.0))
     kinds = [p[0] for p in bar.outline]
     assert kinds == ["line", "arc", "line", "arc"]
-    (_, p, q), (_, c, r, a0, a1) = bar.outline[0], bar.outline[1]
+    (_, p, q), (_, _c, r, a0, a1) = bar.outline[0], bar.outline[1]
     assert p == pytest.approx((0.0, -0.5)) and q == pytest.approx((5.0, -0.5))
     assert r == 0.5 and a1 - a0 == pytest.approx(180.0)
     plate = link_part("plate", {"A": (0, 0), "B": (3, 0), "C": (1, 2), "D": (1, 0.5)},
@@ -95,7 +95,7 @@ def test_dxf_and_svg_give_back_the_sheet(six_bar_result, tmp_path):
     arcs = [a for k, lay, *a in sheet.entities if k == "arc" and lay == "PARTS"]
     dxf_arcs = msp.query("ARC[layer=='PARTS']")
     assert len(dxf_arcs) == len(arcs)
-    for e, (c, r, a0, a1) in zip(dxf_arcs, arcs, strict=True):
+    for e, (c, r, a0, _a1) in zip(dxf_arcs, arcs, strict=True):
         assert (e.dxf.center[0], e.dxf.center[1], e.dxf.radius) == pytest.approx((*c, r))
         assert e.dxf.start_angle % 360 == pytest.approx(a0 % 360, abs=1e-9)
     texts = {e.dxf.text for e in msp.query("TEXT[layer=='DIMENSIONS']")}
