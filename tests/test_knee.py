@@ -442,7 +442,9 @@ def test_describe_contract():
     for name in ("full extension", "full flexion"):
         pz = d["poses"][name]
         assert set(pz["joints"]) == set("ABCDEFG")
-        assert ["B", "C", "E"] in pz["ternary"] and ["E", "G"] in pz["links"]
+        assert pz["links"] == {"ground": ["A", "D"], "crank": ["A", "B"], "BCE": ["B", "C", "E"],
+                               "CDF": ["D", "C", "F"], "thigh": ["E", "G"], "FG": ["F", "G"]}
+        assert pz["ground"] == ["A", "D"]
     ext = d["poses"]["full extension"]["joints"]
     assert complex(*ext["G"]) == pytest.approx(complex(pose.G[0]))
     fl = np.asarray(d["flexion"]["theta2_theta6"])
@@ -642,8 +644,9 @@ def test_fourbar_describe_contract():
         assert arr.ndim == 2 and arr.shape[1] == 2 and np.all(np.isfinite(arr))
     for name in ("full extension", "full flexion"):
         pz = d["poses"][name]
-        assert set(pz["joints"]) == set("ABCD") and pz["ternary"] == []
-        assert ["B", "C"] in pz["links"]
+        assert set(pz["joints"]) == set("ABCD")
+        assert pz["links"] == {"ground": ["A", "D"], "crank": ["A", "B"], "coupler": ["B", "C"],
+                               "rocker": ["D", "C"]}
     ext = d["poses"]["full extension"]["joints"]
     assert complex(*ext["C"]) == pytest.approx(complex(pose.C[0]))
     assert d["constraints"] == p.constraint_report(x)

@@ -1,24 +1,20 @@
-"""Tests of kinematics.watt1: the Watt I six-bar of seed 000 (section 3.6)."""
+"""Tests of kinematics.watt1: the hand-written Watt I six-bar of seed 000 (section 3.6).
+
+It is the independent reference the compiled ``watt1_knee`` description is checked
+against; the knee problem's own kinematics (the program) are tested in
+``tests/test_knee_program.py``, the published design's full cycle included."""
 
 from __future__ import annotations
 
 import math
 
 import numpy as np
-import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from mechsynth.kinematics.fourbar import fourbar_pose, icr
+from mechsynth.kinematics.fourbar import icr
 from mechsynth.kinematics.loops import circle_intersection, triangle_angle, wrap_angle
-from mechsynth.kinematics.watt1 import (
-    Watt1Links,
-    assembly_ranges,
-    ternary_factors,
-    watt1_assembly,
-    watt1_cycle,
-    watt1_pose,
-)
+from mechsynth.kinematics.watt1 import Watt1Links, watt1_pose
 
 TWO_PI = 2 * math.pi
 #: seed 000 Table 4 (y0 printed equal to x0)
@@ -81,26 +77,6 @@ def test_pose_geometry(seed, sigma, tau):
     assert np.allclose(sel(p.icr), sel(icr(p.lower)[0]), equal_nan=True)
 
 
-@settings(max_examples=80, deadline=None)
-@given(st.integers(0, 2**31 - 1), st.sampled_from([1, -1]))
-def test_lean_assembly_matches_pose(seed, sigma):
-    rng = np.random.default_rng(seed)
-    links = random_links(rng, 50)
-    th2 = rng.uniform(0, TWO_PI, (50, 7))
-    p = watt1_pose(links, th2, sigma, 1)
-    rl, ru = watt1_assembly(links, np.exp(1j * th2), sigma, 1)
-    s4 = 60.0**4
-    assert np.allclose(rl, p.radicand_lower, rtol=1e-9, atol=1e-9 * s4)
-    both = np.isfinite(ru) & np.isfinite(p.radicand_upper)
-    assert np.array_equal(np.isfinite(ru), np.isfinite(p.radicand_upper))
-    assert np.allclose(ru[both], p.radicand_upper[both], rtol=1e-7, atol=1e-7 * s4)
-    # and the same with the positions-first layout and precomputed factors
-    lt = Watt1Links(*(np.asarray(getattr(links, k))[:, 0] for k in links.__dataclass_fields__))
-    rl2, ru2 = watt1_assembly(lt, np.exp(1j * th2.T), sigma, -1, ternary_factors(lt))
-    assert np.allclose(rl2.T, rl, equal_nan=True)
-    assert np.allclose(ru2.T, ru, equal_nan=True)
-
-
 def test_non_assembly_flags_without_exception():
     th2 = np.linspace(0, TWO_PI, 24, endpoint=False)
     # lower loop cannot close
@@ -118,14 +94,12 @@ def test_non_assembly_flags_without_exception():
     short = Watt1Links(40, 10, 20, 30, 15, 0.5, 0.5, 15, 15, 25)
     p = watt1_pose(short, th2)
     assert np.all(p.radicand_upper < 0) and np.all(np.isnan(p.G))
-    rl, ru = watt1_assembly(short, np.exp(1j * th2))
-    assert np.all(ru < 0) and np.all(rl >= 0)
+    assert np.all(p.radicand_lower >= 0)
     # all-zero lengths
     zero = Watt1Links(*([0.0] * 10))
     p = watt1_pose(zero, th2)
     assert not p.assembled.any()
-    rl, ru = watt1_assembly(zero, np.exp(1j * th2))
-    assert not np.any(ru >= 0)
+    assert not np.any(p.radicand_upper >= 0)
 
 
 def test_rigid_motion_shifts_flexion():
@@ -140,53 +114,6 @@ def test_rigid_motion_shifts_flexion():
     for k in "ABCDEFG":
         assert np.allclose(getattr(q, k), np.exp(1j * phi) * getattr(p, k) + t, atol=1e-9)
     assert np.allclose(wrap_angle(q.theta6 - p.theta6 - phi), 0.0, atol=1e-9)
-
-
-def test_published_design_cycle():
-    cyc = watt1_cycle(PUBLISHED)
-    assert cyc.theta2.shape == (360,) and cyc.icr.shape == (360,)
-    assert cyc.theta2[1] - cyc.theta2[0] == pytest.approx(math.radians(1))
-    # on sigma = +1 the whole six-bar assembles over the whole turn
-    assert cyc.assembled.all()
-    assert cyc.ranges == [(0.0, pytest.approx(TWO_PI))]
-    # flexion sweeps about 0.6° .. 66.5° over the turn (tau = +1)
-    assert math.degrees(np.nanmin(cyc.theta6)) == pytest.approx(0.625, abs=0.05)
-    assert math.degrees(np.nanmax(cyc.theta6)) == pytest.approx(66.46, abs=0.05)
-    lower = fourbar_pose(
-        PUBLISHED.r1, PUBLISHED.r2, PUBLISHED.r3, PUBLISHED.r4, PUBLISHED.theta1, cyc.theta2,
-        1, PUBLISHED.x0, PUBLISHED.y0,
-    )  # fmt: skip
-    assert np.allclose(cyc.icr, icr(lower)[0])
-    # on sigma = -1 the upper loop only closes over part of the turn
-    other = watt1_cycle(PUBLISHED, sigma=-1)
-    assert 0.3 < other.assembled.mean() < 0.6
-    total = sum(b - a for a, b in other.ranges)
-    assert total == pytest.approx(other.assembled.sum() * math.radians(1), abs=0.05)
-    for a, b in other.ranges:
-        inside = (other.theta2 >= a - 1e-12) & (other.theta2 <= b + 1e-12)
-        inside |= (other.theta2 + TWO_PI >= a - 1e-12) & (other.theta2 + TWO_PI <= b + 1e-12)
-        assert other.assembled[inside].all()
-    assert np.isnan(other.theta6[~other.assembled]).all()
-
-
-def test_cycle_validates():
-    with pytest.raises(ValueError, match="one design"):
-        watt1_cycle(random_links(np.random.default_rng(0), 3))
-    with pytest.raises(ValueError, match="n >= 2"):
-        watt1_cycle(PUBLISHED, n=1)
-
-
-def test_assembly_ranges_hand_cases():
-    t = np.arange(8) * (TWO_PI / 8)
-    step = TWO_PI / 8
-    assert assembly_ranges(t, np.zeros(8, bool)) == []
-    assert assembly_ranges(t, np.ones(8, bool)) == [(0.0, TWO_PI)]
-    m = np.array([0, 1, 1, 0, 0, 1, 0, 0], bool)
-    assert assembly_ranges(t, m) == [(step, 2 * step), (5 * step, 5 * step)]
-    m = np.array([1, 1, 0, 0, 1, 1, 0, 1], bool)  # the last run wraps into the first
-    assert assembly_ranges(t, m) == [(4 * step, 5 * step), (7 * step, TWO_PI + step)]
-    with pytest.raises(ValueError):
-        assembly_ranges(t, m[:5])
 
 
 def test_vectorised_shapes():

@@ -1,4 +1,11 @@
-"""The Watt I six-bar knee of seed 000 (sections 3.2, 3.3 and 3.6): position analysis.
+"""The Watt I six-bar knee of seed 000 (sections 3.2, 3.3, 3.6): hand-written position analysis.
+
+The knee problem (:mod:`mechsynth.problems.knee`) does not use this module: its
+kinematics are the linkage description ``kinematics/library/watt1_knee.toml``,
+compiled into a vectorised program (:mod:`mechsynth.kinematics.compile`).  This
+independent, hand-written model of the same linkage stays as the reference the
+program is tested against (``tests/test_linkage.py``, ``tests/test_knee.py``:
+every joint to 1e-12) and as the baseline of ``benchmarks/bench_linkage.py``.
 
 Conventions (the seed 000 spec, ``/work/shared/specs/knee-watt1.md``)
 -------------------------------------------------------------------
@@ -66,17 +73,12 @@ from .loops import (
 )
 
 __all__ = [
-    "Watt1Cycle",
     "Watt1Links",
     "Watt1Pose",
-    "assembly_ranges",
     "ternary_factors",
-    "watt1_assembly",
-    "watt1_cycle",
     "watt1_pose",
 ]
 
-TWO_PI = 2.0 * np.pi
 
 
 @dataclass(frozen=True)
@@ -345,197 +347,4 @@ def watt1_pose(
         margin_bce=triangle_margin(links.r3, links.r5, links.r9),
         margin_cdf=triangle_margin(links.r4, links.r8, links.r10),
         tau=tau_a,
-    )
-
-
-def watt1_assembly(
-    links: Watt1Links,
-    e2: ArrayLike,
-    sigma: ArrayLike = 1,
-    tau: ArrayLike = 1,
-    factors: tuple[ComplexArray, ComplexArray] | None = None,
-) -> tuple[FloatArray, FloatArray]:
-    """Radicands of both loops at crank unit vectors ``e2 = e^{jθ2}`` (fast, trig-free).
-
-    The lean path used along a stroke, in real arithmetic.  With ``d = D − B``
-    (``|d|² = dd``) the lower loop's C is the intersection (B, r3) ∩ (D, r4) on
-    side ``sigma``, ``C − B = d·(α + jβ)``, ``α = k/(2·dd)``,
-    ``β = sigma·sqrt(rad_l)/(2·dd)``, ``k = dd + r3² − r4²``, where
-    ``rad_l = 4·dd·r3² − k²`` is the radicand of seed 000 eqs. 7–8 (the same
-    Heron radicand :func:`~mechsynth.kinematics.fourbar.fourbar_pose` and
-    :func:`~mechsynth.kinematics.loops.circle_intersection` return).  With the
-    :func:`ternary_factors` ``u, v``, ``F − E = d·[(1 − v) + (v − u)·(α + jβ)]``,
-    so ``|EF|²`` and the upper radicand
-    ``rad_u = 4·|EF|²·r6² − (|EF|² + r6² − r7²)²`` (that of
-    :func:`~mechsynth.kinematics.loops.circle_intersection` for the G solve) need
-    no complex product.  The upper radicand does not depend on ``tau`` (both
-    intersections exist or neither); ``tau`` is accepted for symmetry.
-
-    Parameters
-    ----------
-    links : Watt1Links
-    e2 : array_like of complex
-        Crank unit vectors, e.g. shaped (designs, positions).
-    sigma, tau : array_like, +1 or -1
-        Lower and upper circuits.
-    factors : (u, v), optional
-        Precomputed :func:`ternary_factors` of ``links``.
-
-    Returns
-    -------
-    radicand_lower, radicand_upper : ndarray
-        NaN in ``radicand_upper`` where the lower loop or a ternary triangle does
-        not exist.
-    """
-    del tau  # the radicand of the G solve is circuit independent
-    u, v = factors if factors is not None else ternary_factors(links)
-    e2 = np.asarray(e2, dtype=complex)
-    g = links.r1 * np.exp(1j * links.theta1)  # D - A
-    r2, r3, r4 = links.r2, links.r3, links.r4
-    p = 1.0 - v
-    q = v - u
-    r6s = links.r6 * links.r6
-    # In-place arithmetic on a few full-size buffers: allocation, not flops,
-    # dominates at these array sizes.
-    with np.errstate(invalid="ignore", divide="ignore"):
-        dx = g.real - r2 * e2.real
-        dy = g.imag - r2 * e2.imag
-        dd = dx * dx
-        dy *= dy
-        dd += dy  # |BD|^2
-        k = dd + (r3 * r3 - r4 * r4)
-        rad_l = (4.0 * r3 * r3) * dd
-        rad_l -= np.multiply(k, k, out=dx)
-        inv = np.divide(0.5, dd, out=dy)
-        k *= inv  # alpha
-        beta = np.sqrt(rad_l)
-        beta *= inv
-        beta *= np.asarray(sigma, dtype=float)
-        wr = np.multiply(k, q.real, out=dx)
-        wr -= np.multiply(beta, q.imag, out=inv)
-        wr += p.real
-        wi = np.multiply(k, q.imag, out=k)
-        beta *= q.real
-        wi += beta
-        wi += p.imag
-        wr *= wr
-        wi *= wi
-        wr += wi
-        wr *= dd  # |EF|^2
-        m = np.add(wr, r6s - links.r7 * links.r7, out=beta)
-        m *= m
-        wr *= 4.0 * r6s
-        wr -= m
-    return rad_l, wr
-
-
-def assembly_ranges(
-    theta2: ArrayLike, assembled: ArrayLike, period: float = TWO_PI
-) -> list[tuple[float, float]]:
-    """Crank-angle intervals ``(start, end)`` over which ``assembled`` holds.
-
-    ``theta2`` must be a uniform grid covering one full turn (``n`` samples of
-    step ``period/n``).  Each run of consecutive assembled samples gives
-    ``(first sample, last sample)``; a run through the end of the grid joins the
-    run at its start, its end then exceeds the grid by ``period``.  A design
-    assembled at every sample gives ``[(theta2[0], theta2[0] + period)]`` and one
-    assembled nowhere gives ``[]``.  Resolution is one grid step.
-    """
-    t = np.asarray(theta2, dtype=float).reshape(-1)
-    m = np.asarray(assembled, dtype=bool).reshape(-1)
-    if t.shape != m.shape:
-        raise ValueError(f"theta2 has {t.size} samples, assembled has {m.size}")
-    if m.size == 0 or not m.any():
-        return []
-    if m.all():
-        return [(float(t[0]), float(t[0] + period))]
-    edges = np.diff(m.astype(np.int8))
-    starts = list(np.flatnonzero(edges == 1) + 1)
-    ends = list(np.flatnonzero(edges == -1))
-    if m[0]:
-        starts.insert(0, 0)
-    if m[-1]:
-        ends.append(m.size - 1)
-    runs = [(float(t[s]), float(t[e])) for s, e in zip(starts, ends, strict=True)]
-    if m[0] and m[-1] and len(runs) > 1:
-        first = runs.pop(0)
-        last = runs.pop()
-        runs.append((last[0], first[1] + period))
-    return runs
-
-
-@dataclass(frozen=True)
-class Watt1Cycle:
-    """A full crank turn of one Watt I design (see :func:`watt1_cycle`).
-
-    Attributes
-    ----------
-    theta2 : ndarray (n,)
-        Crank angles (rad), a uniform grid over one turn.
-    pose : Watt1Pose
-        The six-bar at every sample.
-    icr : ndarray of complex (n,)
-        ICR of the lower coupler (the polode, eqs. 15–17); NaN where the lower loop
-        is not assembled, non-finite where crank and rocker are parallel.
-    icr_cross : ndarray (n,)
-        ``(B − A) × (C − D)``: its sign changes where the ICR passes through infinity.
-    theta6 : ndarray (n,)
-        Flexion angle ``angle(G − E)`` (rad), NaN where the six-bar is not assembled.
-    assembled : ndarray of bool (n,)
-        Where the whole six-bar assembles.
-    ranges : list of (float, float)
-        :func:`assembly_ranges` of ``assembled``.
-    """
-
-    theta2: FloatArray
-    pose: Watt1Pose
-    icr: ComplexArray
-    icr_cross: FloatArray
-    theta6: FloatArray
-    assembled: NDArray[np.bool_]
-    ranges: list[tuple[float, float]]
-
-
-def watt1_cycle(
-    links: Watt1Links,
-    sigma: int = 1,
-    tau: int = 1,
-    n: int = 360,
-    theta2_start: float = 0.0,
-) -> Watt1Cycle:
-    """Simulate one design over a whole crank turn (default 1° steps, 360 samples).
-
-    Parameters
-    ----------
-    links : Watt1Links
-        One design (scalar fields).
-    sigma, tau : int
-        Lower and upper circuits.
-    n : int
-        Number of samples, ``theta2 = theta2_start + 2π·k/n``, k = 0 … n − 1.
-    theta2_start : float
-        First crank angle (rad).
-
-    Raises
-    ------
-    ValueError
-        If ``links`` is not a single design or ``n < 2``.
-    """
-    if not links.is_scalar:
-        raise ValueError("watt1_cycle simulates one design: every Watt1Links field must be scalar")
-    if int(n) < 2:
-        raise ValueError(f"watt1_cycle needs n >= 2 samples, got {n}")
-    theta2 = theta2_start + TWO_PI * np.arange(int(n)) / int(n)
-    pose = watt1_pose(links, theta2, sigma, tau)
-    point, cross = icr(pose.lower)
-    ok = pose.assembled
-    theta6 = np.where(ok, pose.theta6, np.nan)
-    return Watt1Cycle(
-        theta2=theta2,
-        pose=pose,
-        icr=np.where(pose.lower.assembled, point, complex(np.nan, np.nan)),
-        icr_cross=cross,
-        theta6=theta6,
-        assembled=ok,
-        ranges=assembly_ranges(theta2, ok),
     )

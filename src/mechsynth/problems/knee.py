@@ -5,21 +5,40 @@ Design vector (eq. v, Table 2; 19 variables)::
     r1 … r10, x0, y0, theta1, theta2_1 … theta2_6
 
 lengths in mm within ``[0, length_max]``, the crank pivot ``(x0, y0)`` within
-``[-pivot_box, pivot_box]²`` mm, angles in rad within ``[0, 2π]``.  The
-kinematics and circuit conventions are those of :mod:`mechsynth.kinematics.watt1`.
+``[-pivot_box, pivot_box]²`` mm, angles in rad within ``[0, 2π]``.
+
+Kinematics: the shipped linkage description ``watt1_knee``
+(``mechsynth/kinematics/library/watt1_knee.toml``, sections 3.2, 3.3 and 3.6),
+compiled once into a vectorised program (:func:`knee_program`); its design
+columns are the first 13 variables above, θ2 is its input.  Joints A, D
+(ground, the tibia), B (crank r2), C (lower loop, eqs. 7–8 / A.7, A.14, circuit
+``sigma``: C left of B → D), E and F (the ternary links BCE and CDF, eqs. 4–5:
+E left of B → C, F right of D → C) and G (upper loop CEFG, section 3.3.2,
+circuit ``tau``: G left of E → F).  Evaluation, :meth:`KneeProblem.report`,
+:meth:`KneeProblem.cycle` (animation) and :func:`verify_published` all read
+that one program.
 
 Objective (eq. 18 summed, the numerator of eq. 19)::
 
     f = Σ_i |ICR(θ2^i) − P_d^i|²        (mm²)
 
 with P_d the six points of Table 1 and the ICR the intersection of lines AB and
-DC (eqs. 15–17).  A design whose ICR is not finite at a precision point has
-``f = +inf``.  The paper's eq. 19, ``(1/6)·sqrt(f/n_i)``, is reported by
-:meth:`KneeProblem.describe` as ``seed_error``; it is a monotone transform of f
-that only rescales it by the population size.
+DC (eqs. 15–17, in the cross-product form of :func:`line_icr`: the tangent form
+of eq. 17 is singular at θ2 or θ4 = ±90°).  It is the instant centre of the
+coupler BCE relative to the tibia, which the program also gives from the
+joints' velocities (``motion.instant_centre("BCE")``; equal to 1e-9, tested):
+the line intersection is used because it needs no velocities (half the time of
+``instant_centre`` at the precision points) and is the paper's own form.
+Parallel lines (crank ∥ rocker) put the ICR at infinity: a value (``inf``), not
+an error.  A design whose ICR is not finite at a precision point has
+``f = +inf``.  The paper's eq. 19,
+``(1/6)·sqrt(f/n_i)``, is reported by :meth:`KneeProblem.report` as
+``seed_error``; it is a monotone transform of f that only rescales it by the
+population size.
 
-Constraints (``g <= 0`` feasible, one named column each; units in the
-descriptions; nothing normalised):
+Constraints (``g <= 0`` feasible, one named column each, each declared once
+with its source, unit and the function computing it: :meth:`KneeProblem.declared`;
+nothing normalised):
 
 * eq. 2, Grashof order ``r2 < r3 < r4 < r1``: ``r2 − r3 + m``, ``r3 − r4 + m``,
   ``r4 − r1 + m`` with the margin ``m = grashof_margin`` (default 0: the strict
@@ -34,9 +53,10 @@ descriptions; nothing normalised):
   adds the other extreme of the crank turn (``BD = r1 + r2``);
   ``"off"`` drops them;
 * eqs. 7–8, valid assembly at every precision point: ``−radicand`` (mm⁴) of the
-  lower loop (eqs. 7 and 8 have the same radicand, 16 × squared area of triangle
-  BCD; the smaller of the two computed values is used) and of the upper loop
-  CEFG (section 3.3.2; 16 × squared area of triangle EFG) (imaginary);
+  lower loop (eqs. 7 and 8 have the same radicand, 16 × squared area of
+  triangle BCD: the program's radicand of joint C) and of the upper loop CEFG
+  (section 3.3.2; 16 × squared area of triangle EFG: the radicand of joint G)
+  (imaginary);
 * eqs. 9–12, flexion: ``|wrap(θ6^1 − 0°)| − tol`` and ``|wrap(θ6^6 − 65°)| − tol``
   (rad, tol = 1e-4 rad: the paper gives no unit for its tolerance; radians is
   the consistent reading since every angle in its code is in rad).
@@ -87,7 +107,9 @@ assembly along the stroke), i.e. the paper's formulation with the corrected
 readings above; explicit keyword settings override the preset.
 
 ``formulation="fourbar"`` keeps the lower four-bar ABCD alone (the mechanism
-whose ICR is the objective).  Its design vector has 13 variables::
+whose ICR is the objective).  Its kinematics are the same description
+restricted to its lower loop (:func:`lower_fourbar`: joints A, D, B, C; links
+ground, crank, coupler B–C, rocker D–C).  Its design vector has 13 variables::
 
     r1 … r4, x0, y0, theta1, theta2_1 … theta2_6
 
@@ -117,35 +139,32 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from functools import lru_cache
 from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..kinematics.fourbar import fourbar_pose, icr, transmission_angle
-from ..kinematics.loops import (
-    circle_intersection,
-    line_intersection,
-    triangle_margin,
-    wrap_angle,
-)
-from ..kinematics.watt1 import (
-    Watt1Links,
-    Watt1Pose,
-    assembly_ranges,
-    ternary_factors,
-    watt1_assembly,
-    watt1_cycle,
-    watt1_pose,
-)
-from .base import Constraint, Problem, finite_setting
+from ..kinematics.compile import Motion, Program
+from ..kinematics.fourbar import transmission_angle
+from ..kinematics.library import load_linkage
+from ..kinematics.linkage import Link, Linkage
+from ..kinematics.loops import triangle_margin, wrap_angle
+from .base import DesignError, Problem, finite_setting
+from .constraints import ConstraintSet, Declared
 from .knee_data import TABLE1_TARGETS, TABLE4_DESIGN, TABLE4_NOTES, TABLE4_PRINTED, TABLE5_POINTS
+from .report import DesignReport, PointPair, Pose, constraint_rows
 
 __all__ = [
     "FORMULATIONS",
     "FOURBAR_VARIABLES",
+    "LINKAGE",
     "STROKE_BACKSTEP",
     "KneeProblem",
+    "assembly_ranges",
+    "knee_program",
+    "line_icr",
+    "lower_fourbar",
     "seed_error",
     "stroke_increments",
     "verify_published",
@@ -155,6 +174,11 @@ TWO_PI = 2.0 * math.pi
 LENGTHS = ("r1", "r2", "r3", "r4", "r5", "r6", "r7", "r8", "r9", "r10")
 N_POINTS = 6
 VARIABLES = (*LENGTHS, "x0", "y0", "theta1", *(f"theta2_{i}" for i in range(1, N_POINTS + 1)))
+
+#: the shipped linkage description of the knee (``kinematics/library/watt1_knee.toml``).
+LINKAGE = "watt1_knee"
+#: the coupler link of the lower four-bar, whose ICR relative to the tibia is the objective.
+COUPLER = "BCE"
 
 #: presets of the two additions to the paper's formulation.
 FORMULATIONS: dict[str, dict[str, bool]] = {
@@ -169,6 +193,7 @@ FOURBAR_VARIABLES = (
 )
 INACTIVE_MODES = ("collinear", "literal", "off")
 TRANSMISSION_MODES = ("eq6", "both", "off")
+_QUIET = {"invalid": "ignore", "divide": "ignore", "over": "ignore"}
 
 
 def seed_error(sum_sq: ArrayLike, n_individuals: int = 1000, n_points: int = N_POINTS) -> Any:
@@ -222,6 +247,252 @@ def stroke_increments(theta2: ArrayLike, axis: int = -1) -> tuple[Any, Any, Any,
         np.where(plus, vp, vm),
         np.where(plus, sp, sm),
     )
+
+
+# ------------------------------------------------------------------ kinematics
+#: the lower four-bar's joints, and its links' names in :func:`lower_fourbar`.
+_LOWER_JOINTS = ("A", "D", "B", "C")
+_LOWER_LINKS = {"ground": "ground", "crank": "crank", "BCE": "coupler", "CDF": "rocker"}
+
+
+def lower_fourbar(linkage: Linkage) -> Linkage:
+    """The lower loop ABCD of the Watt I knee description, as a four-bar description.
+
+    Keeps the joints A, D, B, C and the variables they read (r1 … r4, x0, y0,
+    theta1, sigma, in the description's order), and the links restricted to those
+    joints: ``ground`` (A, D), ``crank`` (A, B), ``coupler`` (B, C: the side of the
+    ternary BCE) and ``rocker`` (D, C: the side of CDF).  Nothing is restated: the
+    placements are the six-bar's own, so the two formulations share one model.
+
+    Parameters
+    ----------
+    linkage : Linkage
+        The ``watt1_knee`` description (circuits already fixed).
+
+    Returns
+    -------
+    Linkage
+        Mobility 1; the instant centre of ``coupler`` relative to ``ground`` declared.
+    """
+    keep = set(_LOWER_JOINTS)
+    joints = tuple(j for j in linkage.joints if j.name in keep)
+    used = {r for j in joints for _, _, r in j.refs() if isinstance(r, str)}
+    links = tuple(
+        Link(_LOWER_LINKS[lk.name], tuple(m for m in lk.joints if m in keep))
+        for lk in linkage.links
+        if lk.name in _LOWER_LINKS
+    )
+    return Linkage(
+        name=f"{linkage.name}_lower",
+        variables=tuple(v for v in linkage.variables if v.name in used),
+        joints=joints,
+        links=links,
+        title=f"{linkage.title}: lower four-bar ABCD",
+        source=linkage.source,
+        description="The lower loop of the Watt I knee: crank r2 at A, coupler r3, rocker "
+        "r4 at D, ground r1 (the tibia); its coupler's ICR is the knee's.",
+        tracked=(),
+        instant_centres=(("coupler", "ground"),),
+        input_range=linkage.input_range,
+        length_unit=linkage.length_unit,
+    )
+
+
+def knee_program(sigma: int = 1, tau: int = 1, fourbar: bool = False) -> Program:
+    """The compiled knee description with the circuits fixed (compiled once per circuits).
+
+    Parameters
+    ----------
+    sigma, tau : {+1, -1}
+        Lower (C left of B → D) and upper (G left of E → F) circuits.
+    fourbar : bool
+        The lower four-bar alone (:func:`lower_fourbar`; ``tau`` is then unused).
+
+    Returns
+    -------
+    Program
+        Design columns ``r1 … r10, x0, y0, theta1`` (``r1 … r4, x0, y0, theta1``
+        for the four-bar); its input is the absolute crank angle θ2.
+    """
+    return _compiled(int(sigma), 1 if fourbar else int(tau), bool(fourbar))
+
+
+@lru_cache(maxsize=16)
+def _compiled(sigma: int, tau: int, fourbar: bool) -> Program:
+    lk = load_linkage(LINKAGE).with_variables(sigma={"value": float(sigma)},
+                                              tau={"value": float(tau)})
+    return (lower_fourbar(lk) if fourbar else lk).compile()
+
+
+def line_icr(ax: ArrayLike, ay: ArrayLike, bx: ArrayLike, by: ArrayLike, cx: ArrayLike,
+             cy: ArrayLike, dx: ArrayLike, dy: ArrayLike) -> tuple[Any, Any, Any]:
+    """ICR of the coupler BC of the four-bar ABCD: the intersection of lines AB and DC.
+
+    Seed 000 eqs. 15–17 in cross-product form (eq. 17's tangents are singular at
+    θ2 or θ4 = ±90°): with ``d1 = B − A``, ``d2 = C − D`` and ``w = D − A``,
+    ``ICR = A + s·d1``, ``s = (w × d2)/(d1 × d2)``.  Arguments broadcast.
+
+    Returns
+    -------
+    x, y : ndarray
+        The ICR; ``+inf`` where the lines are parallel (``d1 × d2 = 0``: a point
+        at infinity, a value, never an error), NaN where a joint is NaN.
+    cross : ndarray
+        ``d1 × d2``; its sign changes where the ICR passes through infinity.
+    """
+    with np.errstate(**_QUIET):
+        d1x = np.subtract(bx, ax)
+        d1y = np.subtract(by, ay)
+        d2x = np.subtract(cx, dx)
+        d2y = np.subtract(cy, dy)
+        cross = d1x * d2y - d1y * d2x
+        wx = np.subtract(dx, ax)
+        wy = np.subtract(dy, ay)
+        s = (wx * d2y - wy * d2x) / cross
+        px = s * d1x
+        px += ax
+        s *= d1y
+        s += ay
+    at_inf = cross == 0.0
+    if np.any(at_inf):
+        px = np.where(at_inf, np.inf, px)
+        s = np.where(at_inf, np.inf, s)
+    return px, s, cross
+
+
+def _complex(x: ArrayLike, y: ArrayLike) -> NDArray[np.complex128]:
+    """``x + j·y`` assembled component-wise (no product: ``1j·inf`` would give NaN)."""
+    x, y = np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
+    z = np.empty(x.shape, dtype=complex)
+    z.real = x
+    z.imag = y
+    return z
+
+
+def _motion_icr(m: Motion) -> tuple[Any, Any, Any]:
+    """:func:`line_icr` of a motion's lower four-bar ABCD, arrays (n, p)."""
+    return line_icr(m.x["A"], m.y["A"], m.x["B"], m.y["B"], m.x["C"], m.y["C"],
+                    m.x["D"], m.y["D"])
+
+
+def assembly_ranges(
+    theta2: ArrayLike, assembled: ArrayLike, period: float = TWO_PI
+) -> list[tuple[float, float]]:
+    """Crank-angle intervals ``(start, end)`` over which ``assembled`` holds.
+
+    ``theta2`` must be a uniform grid covering one full turn (``n`` samples of
+    step ``period/n``).  Each run of consecutive assembled samples gives
+    ``(first sample, last sample)``; a run through the end of the grid joins the
+    run at its start, its end then exceeds the grid by ``period``.  A design
+    assembled at every sample gives ``[(theta2[0], theta2[0] + period)]`` and one
+    assembled nowhere gives ``[]``.  Resolution is one grid step.
+
+    Raises
+    ------
+    ValueError
+        If ``theta2`` and ``assembled`` differ in size.
+    """
+    t = np.asarray(theta2, dtype=float).reshape(-1)
+    m = np.asarray(assembled, dtype=bool).reshape(-1)
+    if t.shape != m.shape:
+        raise ValueError(f"theta2 has {t.size} samples, assembled has {m.size}")
+    if m.size == 0 or not m.any():
+        return []
+    if m.all():
+        return [(float(t[0]), float(t[0] + period))]
+    edges = np.diff(m.astype(np.int8))
+    starts = list(np.flatnonzero(edges == 1) + 1)
+    ends = list(np.flatnonzero(edges == -1))
+    if m[0]:
+        starts.insert(0, 0)
+    if m[-1]:
+        ends.append(m.size - 1)
+    runs = [(float(t[s]), float(t[e])) for s, e in zip(starts, ends, strict=True)]
+    if m[0] and m[-1] and len(runs) > 1:
+        first = runs.pop(0)
+        last = runs.pop()
+        runs.append((last[0], first[1] + period))
+    return runs
+
+
+#: rows 0 and 5 of a (positions, n) array, as a view: precision points 1 and 6.
+_ENDS = slice(0, N_POINTS, N_POINTS - 1)
+
+
+class _Population:
+    """One population's kinematics, computed once; read by the objective and every constraint.
+
+    Arrays are positions-first, ``(positions, designs)`` (the program's own
+    layout), so the per-design columns broadcast along contiguous rows; the
+    constraint functions return rows ``(designs,)`` of them.  Positions 0 … 5 are
+    the precision points; with ``upper_along_stroke`` they are followed by the
+    ``5·K`` crank angles inside the stroke's increments.  Everything a declared
+    constraint of the problem reads is computed here, under one error state
+    (non-assembled positions are NaN, no warning).
+    """
+
+    def __init__(self, problem: KneeProblem, X: NDArray[np.float64]) -> None:
+        p = problem
+        self.n = n = X.shape[0]
+        Xt = np.ascontiguousarray(X.T)
+        self.r1, self.r2, self.r3, self.r4 = r1, r2, r3, r4 = Xt[:4]
+        th2 = Xt[p._th2]  # (6, n)
+        q = th2
+        if p.ordered_stroke or p.upper_along_stroke:
+            #: :func:`stroke_increments` of θ2^1 … θ2^6: delta, direction, backward, sweep
+            self.stroke = stroke_increments(th2, axis=0)
+        if p.upper_along_stroke:
+            inside = th2[:-1, None, :] + self.stroke[0][:, None, :] * p._stroke_frac[:, None]
+            q = np.concatenate([th2, inside.reshape(-1, n)])  # (6 + 5·K, n)
+        m = p.program(X[:, : p._ncols], q.T)
+        bx, by = m.x["B"].T, m.y["B"].T  # (positions, n) views of the program's arrays
+        cx, cy = m.x["C"].T, m.y["C"].T
+        #: the program's radicand of C (eqs. 7–8), (positions, n)
+        self.rad_c = m.radicand["C"].T
+        k = N_POINTS
+        px, py, _ = line_icr(Xt[p._ncols - 3], Xt[p._ncols - 2], bx[:k], by[:k], cx[:k],
+                             cy[:k], m.x["D"][:, 0], m.y["D"][:, 0])
+        t = p.targets
+        px -= t.real[:, None]
+        py -= t.imag[:, None]
+        px *= px
+        py *= py
+        px += py
+        #: eq. 18 summed over the six points: Σ_i |ICR^i − P_d^i|² (mm²)
+        self.f = px.sum(axis=0)
+        #: eqs. 7–8: −radicand of the lower loop at the six points, (6, n)
+        self.lower_at_points = -self.rad_c[:k]
+        if p.transmission != "off":
+            #: eq. 6: the transmission angle at θ2 = θ1 (BD = |r1 − r2|)
+            self.mu = transmission_angle(r3, r4, np.abs(r1 - r2))
+        if p.transmission == "both":
+            #: the other extreme of the crank turn, BD = r1 + r2
+            self.mu_opposite = transmission_angle(r3, r4, r1 + r2)
+        if p.fourbar:
+            return
+        self.r5, self.r6, self.r7, self.r8, self.r9, self.r10 = Xt[4:10]
+        ex, ey = m.x["E"].T, m.y["E"].T
+        gx, gy = m.x["G"].T, m.y["G"].T
+        #: the program's radicand of G (the upper loop, section 3.3.2), (positions, n)
+        self.rad_g = m.radicand["G"].T
+        self.upper_at_points = -self.rad_g[:k]
+        # eqs. 9–12: |wrap(θ6 − target)| − tol at points 1 and 6, with θ6 = angle(G − E)
+        # turned by e^{-j·target}
+        dx = gx[_ENDS] - ex[_ENDS]
+        dy = gy[_ENDS] - ey[_ENDS]
+        c, s = p._flex_cos, p._flex_sin
+        self.flexion = np.abs(np.arctan2(dx * s + dy * c, dx * c - dy * s)) - p.flexion_tol
+        if p.inactive_joints != "off":
+            # eqs. 13–14 at points 1 and 6: (E − B)·e^{−jθ2} = r9·e^{j(θ9 − θ2)}
+            t2 = th2[_ENDS]
+            c, s = np.cos(t2), np.sin(t2)
+            ux = ex[_ENDS] - bx[_ENDS]
+            uy = ey[_ENDS] - by[_ENDS]
+            im = uy * c - ux * s
+            if p.inactive_joints == "collinear":
+                self.inactive = np.abs(im / self.r9) - p.inactive_tol
+            else:
+                self.inactive = np.abs(np.arctan2(im, ux * c + uy * s)) - p.inactive_tol
 
 
 def _as_targets(targets: Any) -> NDArray[np.complex128]:
@@ -314,9 +585,14 @@ class KneeProblem(Problem):
 
     name: ClassVar[str] = "knee"
     length_unit = "mm"
-    #: describe(): polode samples farther than this factor times the farthest
+    #: report(): polode samples farther than this factor times the farthest
     #: target (from the origin) are dropped from the drawn curves.
     polode_clip_factor: ClassVar[float] = 5.0
+    #: :meth:`evaluate` keeps each (positions, designs) array of a chunk near this
+    #: many values: the program places every joint at every position, and beyond
+    #: ~200 designs × 46 positions its arrays outgrow the cache (measured: chunks of
+    #: 300 or 512 designs evaluate 20–40 % fewer designs/s than chunks of 200).
+    chunk_values: ClassVar[int] = 9_200
 
     def __init__(
         self,
@@ -427,15 +703,36 @@ class KneeProblem(Problem):
 
         n_len = 4 if self.fourbar else 10
         self.variables = FOURBAR_VARIABLES if self.fourbar else VARIABLES
+        #: number of leading variables that are the program's design columns
+        self._ncols = n_len + 3
         #: position of theta2_1 … theta2_6 in the design vector
         self._th2 = slice(n_len + 3, n_len + 3 + N_POINTS)
         lo = [0.0] * n_len + [-self.pivot_box, -self.pivot_box, 0.0] + [0.0] * N_POINTS
         hi = [self.length_max] * n_len + [self.pivot_box, self.pivot_box, TWO_PI] + [TWO_PI] * 6
         self.lower = np.array(lo)
         self.upper = np.array(hi)
-        self.constraints = self._build_constraints()
-        # e^{-j·target} of the two flexion constraints
-        self._flex_rot = np.exp(-1j * np.radians(np.array(self.flexion_deg)))
+        #: the compiled description (:func:`knee_program`): every position this problem reads
+        self.program = knee_program(self.sigma, self.tau, self.fourbar)
+        if self.program.columns != self.variables[: self._ncols]:  # pragma: no cover - guard
+            raise RuntimeError(f"knee: the description's columns {self.program.columns} are not "
+                               f"the problem's variables {self.variables[: self._ncols]}")
+        #: the coupler link whose ICR relative to the ground is the objective
+        self.coupler = _LOWER_LINKS[COUPLER] if self.fourbar else COUPLER
+        self.constraint_set = ConstraintSet(self.declared())
+        self.constraints = self.constraint_set.columns
+        # e^{-j·target} of the two flexion constraints, as cos and sin (2, 1)
+        rot = np.exp(-1j * np.radians(np.array(self.flexion_deg)))
+        self._flex_cos = rot.real[:, None]
+        self._flex_sin = rot.imag[:, None]
+        # k/(K + 1), k = 1 … K: where the samples lie inside each increment of the stroke
+        self._stroke_frac = np.arange(1, self.stroke_samples + 1) / (self.stroke_samples + 1)
+        # the precision points, and K angles inside each of the five increments
+        positions = N_POINTS + (N_POINTS - 1) * self.stroke_samples * self.upper_along_stroke
+        self.chunk_size = int(np.clip(self.chunk_values // positions, 64, 512))
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        """Pickled as its settings (the declarations hold closures); ``chunk_size`` kept."""
+        return (_rebuild, (self.settings(), self.chunk_size))
 
     # ------------------------------------------------------------- settings
     def settings(self) -> dict[str, Any]:
@@ -459,298 +756,146 @@ class KneeProblem(Problem):
             "inactive_tol": self.inactive_tol,
         }
 
-    def _build_constraints(self) -> tuple[Constraint, ...]:
-        C = Constraint
+    # ---------------------------------------------------------- constraints
+    def declared(self) -> list[Declared]:
+        """Every constraint of this instance, declared once, in column order.
+
+        Each :class:`~mechsynth.problems.constraints.Declared` names its column(s),
+        kind, source (seed 000's equation, or what it adds to the paper), unit,
+        description and the function computing it from one population's
+        kinematics (see the module docstring for the readings).
+        """
+        D = Declared
         m = self.grashof_margin
-        cs: list[Constraint] = [
-            C(
-                "grashof_order_1",
-                "infeasible",
-                "seed 000 eq. 2",
-                f"r2 - r3 + {m:g} <= 0 (mm): crank shorter than coupler",
-            ),
-            C(
-                "grashof_order_2",
-                "infeasible",
-                "seed 000 eq. 2",
-                f"r3 - r4 + {m:g} <= 0 (mm): coupler shorter than rocker",
-            ),
-            C(
-                "grashof_order_3",
-                "infeasible",
-                "seed 000 eq. 2",
-                f"r4 - r1 + {m:g} <= 0 (mm): rocker shorter than ground",
-            ),
-            C(
-                "grashof_sum",
-                "infeasible",
-                "seed 000 eq. 3",
-                f"r1 + r2 - r3 - r4 + {m:g} <= 0 (mm): Grashof crank-rocker",
-            ),
+        out: list[Declared] = [
+            D("grashof_order_1", "infeasible", "seed 000 eq. 2", "mm",
+              f"r2 - r3 + {m:g} <= 0 (mm): crank shorter than coupler",
+              lambda c: c.r2 - c.r3 + m),
+            D("grashof_order_2", "infeasible", "seed 000 eq. 2", "mm",
+              f"r3 - r4 + {m:g} <= 0 (mm): coupler shorter than rocker",
+              lambda c: c.r3 - c.r4 + m),
+            D("grashof_order_3", "infeasible", "seed 000 eq. 2", "mm",
+              f"r4 - r1 + {m:g} <= 0 (mm): rocker shorter than ground",
+              lambda c: c.r4 - c.r1 + m),
+            D("grashof_sum", "infeasible", "seed 000 eq. 3", "mm",
+              f"r1 + r2 - r3 - r4 + {m:g} <= 0 (mm): Grashof crank-rocker",
+              lambda c: c.r1 + c.r2 - c.r3 - c.r4 + m),
         ]
         if not self.fourbar:
-            cs += [
-                C(
-                    "triangle_bce",
-                    "imaginary",
-                    "seed 000 eq. 4",
-                    "ternary BCE (r3, r5, r9) exists: longest side minus the two others (mm)",
-                ),
-                C(
-                    "triangle_cdf",
-                    "imaginary",
-                    "seed 000 eq. 5",
-                    "ternary CDF (r4, r8, r10) exists: longest side minus the two others (mm)",
-                ),
+            out += [
+                D("triangle_bce", "imaginary", "seed 000 eq. 4", "mm",
+                  "ternary BCE (r3, r5, r9) exists: longest side minus the two others (mm)",
+                  lambda c: triangle_margin(c.r3, c.r5, c.r9)),
+                D("triangle_cdf", "imaginary", "seed 000 eq. 5", "mm",
+                  "ternary CDF (r4, r8, r10) exists: longest side minus the two others (mm)",
+                  lambda c: triangle_margin(c.r4, c.r8, c.r10)),
             ]
         if self.transmission != "off":
-            cs += [
-                C(
-                    "transmission_min",
-                    "infeasible",
-                    "seed 000 eq. 6",
-                    "pi/4 - mu (rad), mu at theta2 = theta1 (BD = |r1 - r2|)",
-                ),
-                C(
-                    "transmission_max",
-                    "infeasible",
-                    "seed 000 eq. 6",
-                    "mu - 3pi/4 (rad), mu at theta2 = theta1 (BD = |r1 - r2|)",
-                ),
+            out += [
+                D("transmission_min", "infeasible", "seed 000 eq. 6", "rad",
+                  "pi/4 - mu (rad), mu at theta2 = theta1 (BD = |r1 - r2|)",
+                  lambda c: 0.25 * np.pi - c.mu),
+                D("transmission_max", "infeasible", "seed 000 eq. 6", "rad",
+                  "mu - 3pi/4 (rad), mu at theta2 = theta1 (BD = |r1 - r2|)",
+                  lambda c: c.mu - 0.75 * np.pi),
             ]
         if self.transmission == "both":
-            cs += [
-                C(
-                    "transmission_opposite_min",
-                    "infeasible",
-                    "seed 000 eq. 6 (other extreme)",
-                    "pi/4 - mu (rad), mu at theta2 = theta1 + pi (BD = r1 + r2)",
-                ),
-                C(
-                    "transmission_opposite_max",
-                    "infeasible",
-                    "seed 000 eq. 6 (other extreme)",
-                    "mu - 3pi/4 (rad), mu at theta2 = theta1 + pi (BD = r1 + r2)",
-                ),
+            out += [
+                D("transmission_opposite_min", "infeasible", "seed 000 eq. 6 (other extreme)",
+                  "rad", "pi/4 - mu (rad), mu at theta2 = theta1 + pi (BD = r1 + r2)",
+                  lambda c: 0.25 * np.pi - c.mu_opposite),
+                D("transmission_opposite_max", "infeasible", "seed 000 eq. 6 (other extreme)",
+                  "rad", "mu - 3pi/4 (rad), mu at theta2 = theta1 + pi (BD = r1 + r2)",
+                  lambda c: c.mu_opposite - 0.75 * np.pi),
             ]
-        cs += [
-            C(
-                f"assembly_lower[{i}]",
-                "imaginary",
-                "seed 000 eqs. 7-8",
-                f"-radicand of the lower loop ABCD at precision point {i} (mm^4)",
-            )
+        out += [
+            D(f"assembly_lower[{i}]", "imaginary", "seed 000 eqs. 7-8", "mm^4",
+              f"-radicand of the lower loop ABCD at precision point {i} (mm^4)",
+              lambda c, i=i: c.lower_at_points[i - 1])
             for i in range(1, N_POINTS + 1)
         ]
-        if self.fourbar:
-            return tuple(cs + self._stroke_constraints())
-        cs += [
-            C(
-                f"assembly_upper[{i}]",
-                "imaginary",
-                "seed 000 eqs. 7-8 (upper loop, sec. 3.3.2)",
-                f"-radicand of the upper loop CEFG at precision point {i} (mm^4)",
-            )
-            for i in range(1, N_POINTS + 1)
-        ]
-        f1, f6 = self.flexion_deg
-        tol = self.flexion_tol
-        cs += [
-            C(
-                "flexion_extension",
-                "infeasible",
-                "seed 000 eqs. 9, 11",
-                f"|theta6 - {f1:g} deg| - {tol:g} (rad) at point 1, theta6 = angle(G - E)",
-            ),
-            C(
-                "flexion_max",
-                "infeasible",
-                "seed 000 eqs. 10, 12",
-                f"|theta6 - {f6:g} deg| - {tol:g} (rad) at point 6, theta6 = angle(G - E)",
-            ),
-        ]
-        itol = self.inactive_tol
-        if self.inactive_joints == "collinear":
-            cs += [
-                C(
-                    f"inactive_joint[{i}]",
-                    "infeasible",
-                    f"seed 000 eq. {eq} (collinear reading)",
-                    f"|sin(theta9 - theta2)| - {itol:g} at point {i}: A, B, E collinear",
-                )
-                for i, eq in ((1, 13), (N_POINTS, 14))
+        if not self.fourbar:
+            out += [
+                D(f"assembly_upper[{i}]", "imaginary", "seed 000 eqs. 7-8 (upper loop, sec. 3.3.2)",
+                  "mm^4", f"-radicand of the upper loop CEFG at precision point {i} (mm^4)",
+                  lambda c, i=i: c.upper_at_points[i - 1])
+                for i in range(1, N_POINTS + 1)
             ]
-        elif self.inactive_joints == "literal":
-            cs += [
-                C(
-                    f"inactive_joint[{i}]",
-                    "infeasible",
-                    f"seed 000 eq. {eq} (as printed)",
-                    f"|wrap(theta9 - theta2)| - {itol:g} (rad) at point {i}: theta9 = theta2",
-                )
-                for i, eq in ((1, 13), (N_POINTS, 14))
+            f1, f6 = self.flexion_deg
+            tol = self.flexion_tol
+            out += [
+                D("flexion_extension", "infeasible", "seed 000 eqs. 9, 11", "rad",
+                  f"|theta6 - {f1:g} deg| - {tol:g} (rad) at point 1, theta6 = angle(G - E)",
+                  lambda c: c.flexion[0]),
+                D("flexion_max", "infeasible", "seed 000 eqs. 10, 12", "rad",
+                  f"|theta6 - {f6:g} deg| - {tol:g} (rad) at point 6, theta6 = angle(G - E)",
+                  lambda c: c.flexion[1]),
             ]
-        return tuple(cs + self._stroke_constraints())
-
-    def _stroke_constraints(self) -> list[Constraint]:
-        """The two additions to the paper (ordered stroke, assembly along the stroke)."""
-        C = Constraint
-        cs: list[Constraint] = []
+            itol = self.inactive_tol
+            ends = ((0, 1, 13), (1, N_POINTS, 14))  # (row of c.inactive, point, equation)
+            if self.inactive_joints == "collinear":
+                out += [
+                    D(f"inactive_joint[{i}]", "infeasible",
+                      f"seed 000 eq. {eq} (collinear reading)", "",
+                      f"|sin(theta9 - theta2)| - {itol:g} at point {i}: A, B, E collinear",
+                      lambda c, row=row: c.inactive[row])
+                    for row, i, eq in ends
+                ]
+            elif self.inactive_joints == "literal":
+                out += [
+                    D(f"inactive_joint[{i}]", "infeasible", f"seed 000 eq. {eq} (as printed)",
+                      "rad",
+                      f"|wrap(theta9 - theta2)| - {itol:g} (rad) at point {i}: theta9 = theta2",
+                      lambda c, row=row: c.inactive[row])
+                    for row, i, eq in ends
+                ]
         if self.ordered_stroke:
-            cs += [
-                C(
-                    "stroke_one_direction",
-                    "infeasible",
-                    "ordered stroke (not in the paper)",
-                    "total backward crank travel between successive points in the stroke's "
-                    "direction (rad); 0 when theta2^1..theta2^6 run one way",
-                ),
-                C(
-                    "stroke_within_turn",
-                    "infeasible",
-                    "ordered stroke (not in the paper)",
-                    "sum |increments| - 2pi (rad): the stroke stays within one crank turn",
-                ),
+            out += [
+                D("stroke_one_direction", "infeasible", "ordered stroke (not in the paper)", "rad",
+                  "total backward crank travel between successive points in the stroke's "
+                  "direction (rad); 0 when theta2^1..theta2^6 run one way",
+                  lambda c: c.stroke[2]),
+                D("stroke_within_turn", "infeasible", "ordered stroke (not in the paper)", "rad",
+                  "sum |increments| - 2pi (rad): the stroke stays within one crank turn",
+                  lambda c: c.stroke[3] - TWO_PI),
             ]
         if self.upper_along_stroke:
             k = self.stroke_samples
-            cs += [
-                C(
-                    "stroke_assembly_lower",
-                    "imaginary",
-                    "eqs. 7-8 along the stroke (not in the paper)",
-                    f"-min radicand of the lower loop at {k} angles inside each increment (mm^4)",
-                ),
-                C(
-                    "stroke_assembly_upper",
-                    "imaginary",
-                    "eqs. 7-8 along the stroke (not in the paper)",
-                    f"-min radicand of the upper loop at {k} angles inside each increment (mm^4)",
-                ),
+            out += [
+                D("stroke_assembly_lower", "imaginary",
+                  "eqs. 7-8 along the stroke (not in the paper)", "mm^4",
+                  f"-min radicand of the lower loop at {k} angles inside each increment (mm^4)",
+                  lambda c: -c.rad_c[N_POINTS:].min(axis=0)),
+                D("stroke_assembly_upper", "imaginary",
+                  "eqs. 7-8 along the stroke (not in the paper)", "mm^4",
+                  f"-min radicand of the upper loop at {k} angles inside each increment (mm^4)",
+                  lambda c: -c.rad_g[N_POINTS:].min(axis=0)),
             ]
-        return cs
+        return out
 
     # ----------------------------------------------------------- evaluation
     def _evaluate(self, X: NDArray[np.float64]) -> tuple[NDArray, NDArray]:
         """Objective and constraint block of a population (see the module docstring).
 
-        Internally positions-first: every array is shaped (positions, designs), so
-        the per-design parameters broadcast along contiguous rows and the
-        reductions over positions are element-wise.  Trig-free except for the
-        crank unit vectors (``exp``) and the angles the constraints need
-        (``arctan2``).  Cross-checked against
-        :func:`~mechsynth.kinematics.watt1.watt1_pose` in the tests.
+        One call of the compiled description at the six precision points (and,
+        with ``upper_along_stroke``, at the ``5·K`` angles inside the stroke),
+        then the declared constraints.
         """
-        if self.fourbar:
-            return self._evaluate_fourbar(X)
-        n = X.shape[0]
-        Xt = np.ascontiguousarray(X.T)
-        links = Watt1Links(*Xt[:13])  # fields shaped (designs,)
-        r1, r2, r3, r4 = links.r1, links.r2, links.r3, links.r4
-        th2 = Xt[13:19]  # (6, designs)
-        e2 = np.exp(1j * th2)
-        A = links.A
-        D = A + r1 * np.exp(1j * links.theta1)
-        B = A + r2 * e2
-        C, _ = circle_intersection(B, r3, D, r4, self.sigma)
-        P, _ = line_intersection(A, B - A, D, C - D)  # the ICR, as fourbar.icr
-        dz = P - self.targets[:, None]
-        with np.errstate(invalid="ignore", over="ignore"):
-            f = (dz.real * dz.real + dz.imag * dz.imag).sum(axis=0)
+        with np.errstate(**_QUIET):
+            pop = _Population(self, X)
+            return pop.f, self.constraint_set.evaluate(pop, pop.n)
 
-        m = self.grashof_margin
-        rows: list[NDArray[np.float64]] = [
-            r2 - r3 + m,
-            r3 - r4 + m,
-            r4 - r1 + m,
-            r1 + r2 - r3 - r4 + m,
-            triangle_margin(r3, links.r5, links.r9),
-            triangle_margin(r4, links.r8, links.r10),
-        ]
-        if self.transmission != "off":
-            mu = transmission_angle(r3, r4, np.abs(r1 - r2))
-            rows += [0.25 * np.pi - mu, mu - 0.75 * np.pi]
-        if self.transmission == "both":
-            mu2 = transmission_angle(r3, r4, r1 + r2)
-            rows += [0.25 * np.pi - mu2, mu2 - 0.75 * np.pi]
+    # --------------------------------------------------------------- report
+    def _design(self, x: ArrayLike) -> NDArray[np.float64]:
+        x = np.asarray(x, dtype=float).reshape(-1)
+        if x.size != self.dim:
+            raise DesignError(f"{self.name}: a design has {self.dim} variables, got {x.size}")
+        return x
 
-        # Radicands at the six points, then along the stroke, in one lean call.
-        uv = ternary_factors(links)
-        e2_all = e2
-        if self.ordered_stroke or self.upper_along_stroke:
-            delta, _, backward, sweep = stroke_increments(th2, axis=0)  # (5, designs)
-        if self.upper_along_stroke:
-            k = self.stroke_samples
-            w = np.exp(1j * delta / (k + 1))
-            steps = np.multiply.accumulate(np.broadcast_to(w, (k, *w.shape)), axis=0)
-            e2s = (e2[None, :-1] * steps).reshape(-1, n)
-            e2_all = np.concatenate([e2, e2s], axis=0)
-        rad_l, rad_u = watt1_assembly(links, e2_all, self.sigma, self.tau, uv)
-        rows += [-rad_l[:N_POINTS], -rad_u[:N_POINTS]]
+    def _motion(self, x: NDArray[np.float64], theta2: ArrayLike) -> Motion:
+        """The program for one design ``x`` at crank angles ``theta2`` (p,): arrays (1, p)."""
+        return self.program(x[None, : self._ncols], np.asarray(theta2, dtype=float).reshape(-1))
 
-        # Points 1 and 6: E, F, G for the flexion and inactive-joint constraints.
-        ends = [0, N_POINTS - 1]
-        u, v = uv
-        Be, Ce = B[ends], C[ends]
-        E = Be + u * (Ce - Be)
-        F = D + v * (Ce - D)
-        G, _ = circle_intersection(E, links.r6, F, links.r7, self.tau)
-        with np.errstate(invalid="ignore"):
-            rows.append(np.abs(np.angle((G - E) * self._flex_rot[:, None])) - self.flexion_tol)
-        if self.inactive_joints != "off":
-            s = (E - Be) * np.conj(e2[ends])  # r9·e^{j(θ9 − θ2)}
-            with np.errstate(invalid="ignore", divide="ignore"):
-                if self.inactive_joints == "collinear":
-                    rows.append(np.abs(s.imag / links.r9) - self.inactive_tol)
-                else:
-                    rows.append(np.abs(np.angle(s)) - self.inactive_tol)
-        if self.ordered_stroke:
-            rows += [backward, sweep - TWO_PI]
-        if self.upper_along_stroke:
-            rows += [-rad_l[N_POINTS:].min(axis=0), -rad_u[N_POINTS:].min(axis=0)]
-        g = np.concatenate([np.reshape(r, (-1, n)) for r in rows], axis=0)
-        return f, np.ascontiguousarray(g.T)
-
-    def _evaluate_fourbar(self, X: NDArray[np.float64]) -> tuple[NDArray, NDArray]:
-        """``formulation="fourbar"``: the lower four-bar's ICR error and its constraints.
-
-        The same objective and the same Grashof, transmission, lower-assembly
-        and ordered-stroke columns as the six-bar (eqs. 2–3, 6, 7–8), computed
-        from the 13 variables ``r1 … r4, x0, y0, theta1, theta2_1 … theta2_6``.
-        """
-        n = X.shape[0]
-        Xt = np.ascontiguousarray(X.T)
-        r1, r2, r3, r4, x0, y0, theta1 = Xt[:7]
-        th2 = Xt[self._th2]  # (6, designs)
-        A = x0 + 1j * y0
-        D = A + r1 * np.exp(1j * theta1)
-        B = A + r2 * np.exp(1j * th2)
-        C, rad_l = circle_intersection(B, r3, D, r4, self.sigma)
-        P, _ = line_intersection(A, B - A, D, C - D)
-        dz = P - self.targets[:, None]
-        with np.errstate(invalid="ignore", over="ignore"):
-            f = (dz.real * dz.real + dz.imag * dz.imag).sum(axis=0)
-        m = self.grashof_margin
-        rows: list[NDArray[np.float64]] = [
-            r2 - r3 + m,
-            r3 - r4 + m,
-            r4 - r1 + m,
-            r1 + r2 - r3 - r4 + m,
-        ]
-        if self.transmission != "off":
-            mu = transmission_angle(r3, r4, np.abs(r1 - r2))
-            rows += [0.25 * np.pi - mu, mu - 0.75 * np.pi]
-        if self.transmission == "both":
-            mu2 = transmission_angle(r3, r4, r1 + r2)
-            rows += [0.25 * np.pi - mu2, mu2 - 0.75 * np.pi]
-        rows.append(-rad_l)
-        if self.ordered_stroke:
-            _, _, backward, sweep = stroke_increments(th2, axis=0)
-            rows += [backward, sweep - TWO_PI]
-        g = np.concatenate([np.reshape(r, (-1, n)) for r in rows], axis=0)
-        return f, np.ascontiguousarray(g.T)
-
-    # ------------------------------------------------------------- describe
     def stroke_angles(self, x: ArrayLike, per_increment: int = 24) -> NDArray[np.float64]:
         """Crank angles from θ2^1 to θ2^6 along the stroke (as :func:`stroke_increments`)."""
         th2 = np.asarray(x, dtype=float).reshape(-1)[self._th2]
@@ -761,7 +906,7 @@ class KneeProblem(Problem):
 
     def _curve_segments(
         self, z: NDArray[np.complex128], breaks: NDArray[np.bool_], closed: bool
-    ) -> list[list[list[float]]]:
+    ) -> list[list[tuple[float, float]]]:
         """Split a sampled curve where a sample is dropped or a break lies before it."""
         far = self.polode_clip_factor * float(np.max(np.abs(self.targets)))
         with np.errstate(invalid="ignore"):
@@ -780,252 +925,148 @@ class KneeProblem(Problem):
         if closed and len(segs) > 1 and segs[0][0] == 0 and segs[-1][-1] == z.size - 1:
             if not breaks[0]:
                 segs[0] = segs.pop() + segs[0]
-        return [[[float(z[i].real), float(z[i].imag)] for i in s] for s in segs if len(s) > 1]
+        return [[(float(z[i].real), float(z[i].imag)) for i in s] for s in segs if len(s) > 1]
 
-    @staticmethod
-    def _pose_dict(pose: Watt1Pose, j: int) -> dict[str, Any]:
-        joints = {
-            k: [float(v[..., j].real), float(v[..., j].imag)]
-            for k, v in pose.joints.items()
-            if np.isfinite(v[..., j])
-        }
-        links = [
-            ["A", "D"],
-            ["A", "B"],
-            ["B", "C"],
-            ["C", "E"],
-            ["B", "E"],
-            ["D", "C"],
-            ["C", "F"],
-            ["D", "F"],
-            ["E", "G"],
-            ["F", "G"],
-        ]
-        tern = [["B", "C", "E"], ["C", "D", "F"]]
-        z = pose.icr[..., j]
-        return {
-            "joints": joints,
-            "links": [lk for lk in links if all(p in joints for p in lk)],
-            "ternary": [t for t in tern if all(p in joints for p in t)],
-            "ground": ["A", "D"],
-            "theta2": float(pose.theta2[..., j]),
-            "icr": [float(z.real), float(z.imag)] if np.isfinite(z) else None,
-        }
+    def _icr_curve(self, m: Motion, closed: bool,
+                   name: str) -> dict[str, list[tuple[float, float]]]:
+        """The ICR of one design's motion as named polylines, split at gaps and at infinity."""
+        px, py, cross = _motion_icr(m)
+        ok = m.assembled[0]
+        z = np.where(ok, _complex(px[0], py[0]), complex(np.nan, np.nan))
+        sgn = np.sign(cross[0])
+        brk = ~ok | (sgn != np.roll(sgn, 1))
+        return {name if i == 0 else f"{name}_{i + 1}": seg
+                for i, seg in enumerate(self._curve_segments(z, brk, closed=closed))}
 
-    def describe(self, x: ArrayLike) -> dict[str, Any]:
-        """Report one design: metrics, targets and ICRs, polode, flexion, poses, constraints.
+    def _pose(self, m: Motion, j: int, theta2: float, label: str) -> Pose:
+        """Position ``j`` of a one-design motion as a report pose: the placed joints and
+        every link of the description by name.  The ICR is not a joint (it lies far
+        from the linkage): it is the pose's generated point in ``points``."""
+        joints = {}
+        for k in self.program.joints:
+            xv, yv = float(m.x[k][0, j]), float(m.y[k][0, j])
+            if math.isfinite(xv) and math.isfinite(yv):
+                joints[k] = (xv, yv)
+        return Pose(joints=joints, links=dict(self.program.links), ground=self.program.ground,
+                    input=theta2, label=label)
 
-        Keys: ``metrics`` (objective Σd² in mm², rms / mean / max distance in mm,
-        ``seed_error`` = eq. 19 with ``n_individuals``, transmission angles and
-        flexion in degrees); ``points`` (``targets``, ``generated`` = ICRs at the
-        six crank angles, ``[None, None]`` where not finite); ``curves``
-        (``polode``, ``polode_2`` … : the ICR over a full crank turn in 1° steps,
-        split where the six-bar is not assembled, where the ICR passes through
-        infinity and where it is farther than ``polode_clip_factor`` × the
-        farthest target; ``stroke`` …: the ICR along the stroke θ2^1 → θ2^6);
-        ``poses`` (``full extension`` = point 1, ``full flexion`` = point 6);
-        ``constraints``; extras ``flexion`` (θ6 vs θ2 in degrees, over the
-        assembled part of the turn), ``stroke``, ``inactive_joints``,
-        ``circuits``, ``assembly_ranges``, ``settings``, ``design``.
+    def report(self, x: ArrayLike) -> DesignReport:
+        """The typed report of one design (:class:`~mechsynth.problems.report.DesignReport`).
+
+        * ``metrics`` (headline ``rms``): ``objective`` = f of :meth:`evaluate`
+          (Σd², mm²), ``rms`` = sqrt(f/6), mean and max distance (mm),
+          ``seed_error`` (eq. 19 with ``n_individuals``), the transmission angles of
+          eq. 6 at both extremes (deg) and, for the six-bar, θ6 at points 1 and 6
+          (deg);
+        * ``points``: the targets (Table 1) paired with the ICRs at θ2^1 … θ2^6
+          (None where the ICR is not finite);
+        * ``curves``: ``polode``, ``polode_2`` …: the ICR over a full crank turn in
+          1° steps, split where the linkage is not assembled, where the ICR passes
+          through infinity and where it is farther than ``polode_clip_factor`` × the
+          farthest target; ``stroke`` …: the ICR along the stroke θ2^1 → θ2^6;
+        * ``poses``: ``full extension`` (point 1) and ``full flexion`` (point 6),
+          every joint and link of the description by name (ground ``ground``);
+        * ``constraints``: the constraint table of :meth:`evaluate`'s ``g``;
+        * ``details``: ``flexion`` (θ6 vs θ2 in degrees over the assembled part of
+          the turn; six-bar), ``stroke`` (θ2^i, increments, direction, backward
+          travel, sweep), ``inactive_joints`` (θ9 − θ2 at points 1 and 6; six-bar),
+          ``circuits``, ``assembly_ranges`` (rad) and ``assembly_ranges_deg``,
+          ``settings`` and ``design``.
         """
-        x = np.asarray(x, dtype=float).reshape(-1)
-        if self.fourbar:
-            return self._describe_fourbar(x)
-        links_s = Watt1Links(*(float(v) for v in x[:13]))
-        th2 = x[13:19]
-        pose = watt1_pose(links_s, th2, self.sigma, self.tau)
-        P = pose.icr
-        with np.errstate(invalid="ignore", over="ignore"):
-            d = np.abs(P - self.targets)
-            sq = d * d
-        total = float(sq.sum()) if np.all(np.isfinite(sq)) else math.inf
-        mu, mu2 = (
-            float(np.degrees(transmission_angle(links_s.r3, links_s.r4, bd)))
-            for bd in (abs(links_s.r1 - links_s.r2), links_s.r1 + links_s.r2)
-        )
-        th6 = pose.theta6
-        metrics = {
-            "objective": total,
-            "rms": math.sqrt(total / N_POINTS) if math.isfinite(total) else math.inf,
-            "mean_distance": float(d.mean()) if math.isfinite(total) else math.inf,
-            "max_distance": float(d.max()) if math.isfinite(total) else math.inf,
-            "seed_error": float(seed_error(total, self.n_individuals)),
-            "transmission_angle_deg": mu,
-            "transmission_angle_opposite_deg": mu2,
-            "flexion_1_deg": float(np.degrees(th6[0])),
-            "flexion_6_deg": float(np.degrees(th6[-1])),
-        }
-        cyc = watt1_cycle(links_s, self.sigma, self.tau)
-        sgn = np.sign(cyc.icr_cross)
-        brk = ~cyc.assembled | (sgn != np.roll(sgn, 1))
-        icr_full = np.where(cyc.assembled, cyc.icr, complex(np.nan, np.nan))
-        curves: dict[str, list[list[float]]] = {}
-        for i, seg in enumerate(self._curve_segments(icr_full, brk, closed=True)):
-            curves["polode" if i == 0 else f"polode_{i + 1}"] = seg
-        st = self.stroke_angles(x)
-        spose = watt1_pose(links_s, st, self.sigma, self.tau)
-        sz = np.where(spose.assembled, spose.icr, complex(np.nan, np.nan))
-        ssgn = np.sign(icr(spose.lower)[1])
-        sbrk = ~spose.assembled | (ssgn != np.roll(ssgn, 1))
-        for i, seg in enumerate(self._curve_segments(sz, sbrk, closed=False)):
-            curves["stroke" if i == 0 else f"stroke_{i + 1}"] = seg
-
-        ok = cyc.assembled
-        flex_curve = [
-            [float(a), float(b)]
-            for a, b in zip(np.degrees(cyc.theta2[ok]), np.degrees(cyc.theta6[ok]), strict=True)
-        ]
-        delta, direction, backward, sweep = stroke_increments(th2)
-        s92 = pose.theta9[[0, -1]] - th2[[0, -1]]
-
-        def pt(z: complex) -> list[float | None]:
-            return [float(z.real), float(z.imag)] if np.isfinite(z) else [None, None]
-
-        return {
-            "metrics": metrics,
-            "points": {
-                "targets": [pt(z) for z in self.targets],
-                "generated": [pt(z) for z in P],
-            },
-            "curves": curves,
-            "poses": {
-                "full extension": self._pose_dict(pose, 0),
-                "full flexion": self._pose_dict(pose, N_POINTS - 1),
-            },
-            "constraints": self.constraint_report(x),
-            "distances": [float(v) if np.isfinite(v) else None for v in d],
-            "flexion": {
-                "unit": "deg",
-                "definition": "theta6 = angle(G - E) from +x, versus the crank angle theta2",
-                "theta2_theta6": flex_curve,
-                "at_points_deg": [float(v) if np.isfinite(v) else None for v in np.degrees(th6)],
-                "targets_deg": list(self.flexion_deg),
-            },
-            "stroke": {
-                "theta2_deg": [float(v) for v in np.degrees(th2)],
-                "increments_deg": [float(v) for v in np.degrees(delta)],
-                "direction": int(direction),
-                "direction_meaning": "+1 counter-clockwise, -1 clockwise",
-                "backward_deg": float(np.degrees(backward)),
-                "sweep_deg": float(np.degrees(sweep)),
-            },
-            "inactive_joints": {
-                "theta9_minus_theta2_deg": [
-                    float(v) if np.isfinite(v) else None for v in np.degrees(wrap_angle(s92))
-                ],
-                "reading": self.inactive_joints,
-            },
-            "circuits": {"sigma": self.sigma, "tau": self.tau},
-            "assembly_ranges": [[a, b] for a, b in cyc.ranges],
-            "assembly_ranges_deg": [[math.degrees(a), math.degrees(b)] for a, b in cyc.ranges],
-            "settings": self.settings(),
-            "design": self.design_dict(x),
-        }
-
-
-    def _describe_fourbar(self, x: NDArray[np.float64]) -> dict[str, Any]:
-        """:meth:`describe` for ``formulation="fourbar"``: the four-bar ABCD only.
-
-        Keys as for the six-bar, without the flexion and inactive-joint extras;
-        the poses draw A, B, C, D.
-        """
-        r1, r2, r3, r4, x0, y0, theta1 = (float(v) for v in x[:7])
+        x = self._design(x)
+        ev = self.evaluate(x[None, :])
+        f = float(ev.f[0])
         th2 = x[self._th2]
-
-        def pose_at(t: ArrayLike) -> Any:
-            return fourbar_pose(r1, r2, r3, r4, theta1, t, self.sigma, x0, y0)
-
-        pose = pose_at(th2)
-        P, _ = icr(pose)
-        with np.errstate(invalid="ignore", over="ignore"):
-            d = np.abs(P - self.targets)
-            sq = d * d
-        total = float(sq.sum()) if np.all(np.isfinite(sq)) else math.inf
-        fin = math.isfinite(total)
-        mu, mu2 = (
-            float(np.degrees(transmission_angle(r3, r4, bd))) for bd in (abs(r1 - r2), r1 + r2)
-        )
-        metrics = {
-            "objective": total,
-            "rms": math.sqrt(total / N_POINTS) if fin else math.inf,
+        m = self._motion(x, th2)
+        px, py, _ = _motion_icr(m)
+        P = _complex(px[0], py[0])
+        points = [PointPair.make(i + 1, (t.real, t.imag), (P[i].real, P[i].imag))
+                  for i, t in enumerate(self.targets)]
+        fin = math.isfinite(f)
+        d = np.array([np.inf if p.distance is None else p.distance for p in points])
+        r1, r2, r3, r4 = (float(v) for v in x[:4])
+        metrics: dict[str, float | None] = {
+            "objective": f,
+            "rms": math.sqrt(f / N_POINTS) if fin else math.inf,
             "mean_distance": float(d.mean()) if fin else math.inf,
             "max_distance": float(d.max()) if fin else math.inf,
-            "seed_error": float(seed_error(total, self.n_individuals)),
-            "transmission_angle_deg": mu,
-            "transmission_angle_opposite_deg": mu2,
+            "seed_error": float(seed_error(f, self.n_individuals)),
+            "transmission_angle_deg": _deg(transmission_angle(r3, r4, abs(r1 - r2))),
+            "transmission_angle_opposite_deg": _deg(transmission_angle(r3, r4, r1 + r2)),
         }
-        t_full = TWO_PI * np.arange(360) / 360
-        full = pose_at(t_full)
-        z_full, cross = icr(full)
-        ok = full.assembled
-        sgn = np.sign(cross)
-        curves: dict[str, list[list[float]]] = {}
-        brk = ~ok | (sgn != np.roll(sgn, 1))
-        z_full = np.where(ok, z_full, complex(np.nan, np.nan))
-        for i, seg in enumerate(self._curve_segments(z_full, brk, closed=True)):
-            curves["polode" if i == 0 else f"polode_{i + 1}"] = seg
-        st = self.stroke_angles(x)
-        spose = pose_at(st)
-        sz, scross = icr(spose)
-        sz = np.where(spose.assembled, sz, complex(np.nan, np.nan))
-        ssgn = np.sign(scross)
-        sbrk = ~spose.assembled | (ssgn != np.roll(ssgn, 1))
-        for i, seg in enumerate(self._curve_segments(sz, sbrk, closed=False)):
-            curves["stroke" if i == 0 else f"stroke_{i + 1}"] = seg
+        units = {"objective": "mm^2", "rms": "mm", "mean_distance": "mm",
+                 "max_distance": "mm", "seed_error": "mm", "transmission_angle_deg": "deg",
+                 "transmission_angle_opposite_deg": "deg"}
+        th6 = None
+        if not self.fourbar:
+            with np.errstate(**_QUIET):
+                th6 = np.arctan2(m.y["G"][0] - m.y["E"][0], m.x["G"][0] - m.x["E"][0])
+            metrics["flexion_1_deg"] = _deg(th6[0])
+            metrics["flexion_6_deg"] = _deg(th6[-1])
+            units["flexion_1_deg"] = units["flexion_6_deg"] = "deg"
+
+        grid = TWO_PI * np.arange(360) / 360
+        full = self._motion(x, grid)
+        curves = self._icr_curve(full, closed=True, name="polode")
+        curves.update(self._icr_curve(self._motion(x, self.stroke_angles(x)), closed=False,
+                                      name="stroke"))
+        poses = {"full extension": self._pose(m, 0, float(th2[0]),
+                                              "full extension: precision point 1"),
+                 "full flexion": self._pose(m, N_POINTS - 1, float(th2[-1]),
+                                            "full flexion: precision point 6")}
+
         delta, direction, backward, sweep = stroke_increments(th2)
-
-        def pt(z: complex) -> list[float | None]:
-            return [float(z.real), float(z.imag)] if np.isfinite(z) else [None, None]
-
-        def pose_dict(j: int) -> dict[str, Any]:
-            joints = {
-                k: [float(v[j].real), float(v[j].imag)]
-                for k, v in (("A", pose.A), ("B", pose.B), ("C", pose.C), ("D", pose.D))
-                if np.isfinite(v[j])
+        ok = full.assembled[0]
+        ranges = assembly_ranges(grid, ok)
+        details: dict[str, Any] = {}
+        if th6 is not None:
+            with np.errstate(**_QUIET):
+                t6 = np.arctan2(full.y["G"][0] - full.y["E"][0], full.x["G"][0] - full.x["E"][0])
+                u = _complex(m.x["E"][0] - m.x["B"][0], m.y["E"][0] - m.y["B"][0])
+                s92 = np.angle(u[[0, -1]] * np.exp(-1j * th2[[0, -1]]))  # θ9 − θ2
+            details["flexion"] = {
+                "unit": "deg",
+                "definition": "theta6 = angle(G - E) from +x, versus the crank angle theta2",
+                "theta2_theta6": [[float(a), float(b)] for a, b in
+                                  zip(np.degrees(grid[ok]), np.degrees(t6[ok]), strict=True)],
+                "at_points_deg": [_deg(v) for v in th6],
+                "targets_deg": list(self.flexion_deg),
             }
-            links = [["A", "D"], ["A", "B"], ["B", "C"], ["D", "C"]]
-            return {
-                "joints": joints,
-                "links": [lk for lk in links if all(q in joints for q in lk)],
-                "ternary": [],
-                "ground": ["A", "D"],
-                "theta2": float(th2[j]),
-                "icr": [float(P[j].real), float(P[j].imag)] if np.isfinite(P[j]) else None,
-            }
-
-        ranges = assembly_ranges(t_full, ok)
-        return {
-            "metrics": metrics,
-            "points": {
-                "targets": [pt(z) for z in self.targets],
-                "generated": [pt(z) for z in P],
-            },
-            "curves": curves,
-            "poses": {"full extension": pose_dict(0), "full flexion": pose_dict(N_POINTS - 1)},
-            "constraints": self.constraint_report(x),
-            "distances": [float(v) if np.isfinite(v) else None for v in d],
-            "stroke": {
-                "theta2_deg": [float(v) for v in np.degrees(th2)],
-                "increments_deg": [float(v) for v in np.degrees(delta)],
-                "direction": int(direction),
-                "direction_meaning": "+1 counter-clockwise, -1 clockwise",
-                "backward_deg": float(np.degrees(backward)),
-                "sweep_deg": float(np.degrees(sweep)),
-            },
-            "circuits": {"sigma": self.sigma},
-            "assembly_ranges": [[a, b] for a, b in ranges],
-            "assembly_ranges_deg": [[math.degrees(a), math.degrees(b)] for a, b in ranges],
-            "settings": self.settings(),
-            "design": self.design_dict(x),
+        details["stroke"] = {
+            "theta2_deg": [float(v) for v in np.degrees(th2)],
+            "increments_deg": [float(v) for v in np.degrees(delta)],
+            "direction": int(direction),
+            "direction_meaning": "+1 counter-clockwise, -1 clockwise",
+            "backward_deg": float(np.degrees(backward)),
+            "sweep_deg": float(np.degrees(sweep)),
         }
+        if th6 is not None:
+            details["inactive_joints"] = {
+                "theta9_minus_theta2_deg": [_deg(v) for v in s92],
+                "reading": self.inactive_joints,
+            }
+        details["circuits"] = ({"sigma": self.sigma} if self.fourbar
+                               else {"sigma": self.sigma, "tau": self.tau})
+        details["assembly_ranges"] = [[a, b] for a, b in ranges]
+        details["assembly_ranges_deg"] = [[math.degrees(a), math.degrees(b)] for a, b in ranges]
+        details["settings"] = self.settings()
+        details["design"] = self.design_dict(x)
+        notes = [f"the ICR at precision point {p.index} is not finite (the lower loop does not "
+                 "assemble there, or crank and rocker are parallel)"
+                 for p in points if p.generated is None]
+        return DesignReport(metrics=metrics, headline="rms", metric_units=units, points=points,
+                            curves=curves, poses=poses,
+                            constraints=constraint_rows(self.constraints, ev.g[0]),
+                            notes=notes, details=details)
 
+    # ------------------------------------------------------------- animation
     def cycle(self, x: ArrayLike, n_frames: int = 120) -> dict[str, Any]:
         """One design over a full crank turn, frame by frame (JSON-able, for animation).
 
         The turn starts at θ2^1 and runs in the stroke's direction of rotation
         (:func:`stroke_increments`), so the ICR passes the targets in order.  All
-        frames come from one vectorised position analysis; the drawing of each
-        frame is the one of the ``poses`` of :meth:`describe`.
+        frames come from one call of the compiled description; each frame draws
+        its links as in :meth:`report`'s poses.
 
         Parameters
         ----------
@@ -1040,10 +1081,11 @@ class KneeProblem(Problem):
         dict
             ``angles``: the crank angles θ2 of the frames (rad, in [0, 2π));
             ``frames``: per angle ``joints`` (``{name: [x, y]}``; joints that do
-            not assemble at that angle are left out), ``links`` and ``ternary``
-            (among the joints present) and ``point``: the ICR of the lower
-            four-bar, or None where it is not finite (not assembled, or crank
-            parallel to rocker); ``unit``: :attr:`length_unit`.
+            not assemble at that angle are left out), ``links`` (the bars and the
+            plates' edges, pairs of joints) and ``ternary`` (the plates), among the
+            joints present, and ``point``: the ICR of the lower four-bar, or None
+            where it is not finite (not assembled, or crank parallel to rocker);
+            ``unit``: :attr:`length_unit`.
 
         Raises
         ------
@@ -1051,78 +1093,68 @@ class KneeProblem(Problem):
             If ``n_frames`` is not an integer >= 1 or ``x`` has the wrong size
             (:class:`~mechsynth.problems.base.DesignError`).
         """
-        from .base import DesignError
-
         if isinstance(n_frames, bool) or not isinstance(n_frames, int | np.integer) or (
             n_frames < 1
         ):
             raise ValueError(f"knee: n_frames must be an integer >= 1, got {n_frames!r}")
-        x = np.asarray(x, dtype=float).reshape(-1)
-        if x.size != self.dim:
-            raise DesignError(f"{self.name}: a design has {self.dim} variables, got {x.size}")
+        x = self._design(x)
         th2 = x[self._th2]
         direction = int(stroke_increments(th2)[1])
         angles = np.mod(th2[0] + direction * TWO_PI * np.arange(int(n_frames)) / n_frames, TWO_PI)
-        frames: list[dict[str, Any]] = []
-        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-            if self.fourbar:
-                r1, r2, r3, r4, x0, y0, theta1 = (float(v) for v in x[:7])
-                lower = fourbar_pose(r1, r2, r3, r4, theta1, angles, self.sigma, x0, y0)
-                P = icr(lower)[0]
-                pts = {"A": lower.A, "B": lower.B, "C": lower.C, "D": lower.D}
-                links = [["A", "D"], ["A", "B"], ["B", "C"], ["D", "C"]]
-                for j in range(angles.size):
-                    joints = {
-                        k: [float(v[j].real), float(v[j].imag)]
-                        for k, v in pts.items()
-                        if np.isfinite(v[j])
-                    }
-                    frames.append(
-                        {
-                            "joints": joints,
-                            "links": [lk for lk in links if all(q in joints for q in lk)],
-                            "ternary": [],
-                            "point": [float(P[j].real), float(P[j].imag)]
-                            if np.isfinite(P[j])
-                            else None,
-                        }
-                    )
+        m = self._motion(x, angles)
+        px, py, _ = _motion_icr(m)
+        xs = {k: m.x[k][0] for k in self.program.joints}
+        ys = {k: m.y[k][0] for k in self.program.joints}
+        bars: list[list[str]] = []
+        plates: list[list[str]] = []
+        for members in self.program.links.values():
+            if len(members) == 2:
+                bars.append(list(members))
             else:
-                links_s = Watt1Links(*(float(v) for v in x[:13]))
-                pose = watt1_pose(links_s, angles, self.sigma, self.tau)
-                for j in range(angles.size):
-                    d = self._pose_dict(pose, j)
-                    frames.append(
-                        {
-                            "joints": d["joints"],
-                            "links": d["links"],
-                            "ternary": d["ternary"],
-                            "point": d["icr"],
-                        }
-                    )
-        return {
-            "angles": [float(a) for a in angles],
-            "frames": frames,
-            "unit": self.length_unit,
-        }
+                plates.append(list(members))
+                bars += [[a, b] for a, b in zip(members, (*members[1:], members[0]), strict=True)]
+        frames: list[dict[str, Any]] = []
+        for j in range(angles.size):
+            joints = {k: [float(xs[k][j]), float(ys[k][j])] for k in self.program.joints
+                      if math.isfinite(xs[k][j]) and math.isfinite(ys[k][j])}
+            ok = math.isfinite(px[0, j]) and math.isfinite(py[0, j])
+            frames.append({
+                "joints": joints,
+                "links": [lk for lk in bars if all(q in joints for q in lk)],
+                "ternary": [t for t in plates if all(q in joints for q in t)],
+                "point": [float(px[0, j]), float(py[0, j])] if ok else None,
+            })
+        return {"angles": [float(a) for a in angles], "frames": frames, "unit": self.length_unit}
+
+
+def _rebuild(settings: dict[str, Any], chunk_size: int) -> KneeProblem:
+    p = KneeProblem(**settings)
+    p.chunk_size = chunk_size
+    return p
+
+
+def _deg(v: Any) -> float | None:
+    """Degrees of a finite angle (rad), None otherwise."""
+    v = float(v)
+    return math.degrees(v) if math.isfinite(v) else None
 
 
 # ---------------------------------------------------------------- verification
+def _icr_at(program: Program, x: NDArray[np.float64], t: ArrayLike) -> NDArray[np.complex128]:
+    """ICR of the lower four-bar of one design at crank angles ``t`` (p,)."""
+    px, py, _ = _motion_icr(program(x[None, :], np.asarray(t, dtype=float).reshape(-1)))
+    return _complex(px[0], py[0])
+
+
 def _closest_icr(
-    links: Watt1Links, target: complex, sigma: int, n: int = 3600
+    program: Program, x: NDArray[np.float64], target: complex, n: int = 3600
 ) -> tuple[float, complex, float]:
     """Crank angle (dense sampling, then a bounded local refinement) bringing the ICR closest."""
     from scipy.optimize import minimize_scalar
 
-    def icr_at(t: ArrayLike) -> NDArray[np.complex128]:
-        p = fourbar_pose(
-            links.r1, links.r2, links.r3, links.r4, links.theta1, t, sigma, links.x0, links.y0
-        )
-        return icr(p)[0]
-
     grid = TWO_PI * np.arange(n) / n
-    with np.errstate(invalid="ignore", over="ignore"):
-        dist = np.abs(icr_at(grid) - target)
+    with np.errstate(**_QUIET):
+        dist = np.abs(_icr_at(program, x, grid) - target)
     dist = np.where(np.isfinite(dist), dist, np.inf)
     k = int(np.argmin(dist))
     if not np.isfinite(dist[k]):
@@ -1130,33 +1162,35 @@ def _closest_icr(
     h = TWO_PI / n
 
     def fun(t: float) -> float:
-        with np.errstate(invalid="ignore", over="ignore"):
-            v = float(np.abs(icr_at(np.array(t)) - target))
+        with np.errstate(**_QUIET):
+            v = float(np.abs(_icr_at(program, x, t)[0] - target))
         return v if math.isfinite(v) else math.inf
 
     res = minimize_scalar(
         fun, bounds=(grid[k] - h, grid[k] + h), method="bounded", options={"xatol": 1e-12}
     )
     t = float(res.x) if res.fun <= dist[k] else float(grid[k])
-    z = complex(icr_at(np.array(t)))
+    z = complex(_icr_at(program, x, t)[0])
     return t % TWO_PI, z, abs(z - target)
 
 
-def _collinear_angles(links: Watt1Links, sigma: int, n: int = 3600) -> list[tuple[float, float]]:
-    """Crank angles where A, B, E are collinear (sin(θ9 − θ2) = 0), with cos(θ9 − θ2)."""
+def _relative_e(program: Program, x: NDArray[np.float64], t: ArrayLike) -> NDArray[np.complex128]:
+    """``(E − B)·e^{−jθ2} = r9·e^{j(θ9 − θ2)}`` of one design at crank angles ``t``."""
+    t = np.asarray(t, dtype=float).reshape(-1)
+    m = program(x[None, :], t)
+    u = _complex(m.x["E"][0] - m.x["B"][0], m.y["E"][0] - m.y["B"][0])
+    return u * np.exp(-1j * t)
+
+
+def _collinear_angles(
+    program: Program, x: NDArray[np.float64], n: int = 3600
+) -> list[tuple[float, float]]:
+    """Crank angles where A, B, E are collinear (sin(θ9 − θ2) = 0), with the sign of cos."""
     from scipy.optimize import brentq
 
-    u, _ = ternary_factors(links)
-
-    def rel(t: ArrayLike) -> NDArray[np.complex128]:
-        t = np.asarray(t, dtype=float)
-        p = fourbar_pose(
-            links.r1, links.r2, links.r3, links.r4, links.theta1, t, sigma, links.x0, links.y0
-        )
-        return (u * (p.C - p.B)) * np.exp(-1j * t)  # r9·e^{j(θ9 − θ2)}
-
     grid = TWO_PI * np.arange(n + 1) / n
-    s = rel(grid).imag
+    with np.errstate(**_QUIET):
+        s = _relative_e(program, x, grid).imag
     out = []
     for i in range(n):
         if not (np.isfinite(s[i]) and np.isfinite(s[i + 1])):
@@ -1164,11 +1198,19 @@ def _collinear_angles(links: Watt1Links, sigma: int, n: int = 3600) -> list[tupl
         if s[i] == 0.0:
             t = float(grid[i])
         elif s[i] * s[i + 1] < 0.0:
-            t = float(brentq(lambda v: float(rel(v).imag), grid[i], grid[i + 1], xtol=1e-13))
+            t = float(brentq(lambda v: float(_relative_e(program, x, v)[0].imag), grid[i],
+                             grid[i + 1], xtol=1e-13))
         else:
             continue
-        out.append((t % TWO_PI, float(np.sign(rel(t).real))))
+        out.append((t % TWO_PI, float(np.sign(_relative_e(program, x, t)[0].real))))
     return sorted(set(out))
+
+
+def _theta6(program: Program, x: NDArray[np.float64], t: ArrayLike) -> NDArray[np.float64]:
+    """θ6 = angle(G − E) (rad) of one design at crank angles ``t``."""
+    m = program(x[None, :], np.asarray(t, dtype=float).reshape(-1))
+    with np.errstate(**_QUIET):
+        return np.arctan2(m.y["G"][0] - m.y["E"][0], m.x["G"][0] - m.x["E"][0])
 
 
 def verify_published(problem: KneeProblem | None = None) -> dict[str, Any]:
@@ -1209,7 +1251,9 @@ def verify_published(problem: KneeProblem | None = None) -> dict[str, Any]:
             "formulation ('default' or 'paper'), not 'fourbar'"
         )
     design = dict(TABLE4_DESIGN)
-    links = Watt1Links(*(design[k] for k in (*LENGTHS, "x0", "y0", "theta1")))
+    x13 = np.array([design[k] for k in (*LENGTHS, "x0", "y0", "theta1")])
+    sig, tau = prob.sigma, prob.tau
+    programs = {sg: knee_program(sg, tau) for sg in (1, -1)}
     targets = prob.targets
     t5 = np.array([complex(*v) for v in TABLE5_POINTS.values()])
 
@@ -1226,7 +1270,7 @@ def verify_published(problem: KneeProblem | None = None) -> dict[str, Any]:
             "circuits": {},
         }
         for sg in (1, -1):
-            t, z, dd = _closest_icr(links, complex(tg), sg)
+            t, z, dd = _closest_icr(programs[sg], x13, complex(tg))
             best_theta[sg].append(t)
             dists[sg].append(dd)
             row["circuits"][f"{sg:+d}"] = {
@@ -1243,7 +1287,7 @@ def verify_published(problem: KneeProblem | None = None) -> dict[str, Any]:
     rms_circuit = {f"{sg:+d}": float(np.sqrt(np.mean(np.square(dists[sg])))) for sg in (1, -1)}
 
     # constraints of Table 4's design
-    r1, r2, r3, r4 = links.r1, links.r2, links.r3, links.r4
+    r1, r2, r3, r4 = (float(v) for v in x13[:4])
     mu = float(np.degrees(transmission_angle(r3, r4, abs(r1 - r2))))
     mu_opp = float(np.degrees(transmission_angle(r3, r4, r1 + r2)))
     grashof = {
@@ -1251,13 +1295,11 @@ def verify_published(problem: KneeProblem | None = None) -> dict[str, Any]:
         "sum_r1+r2<r3+r4": bool(r1 + r2 < r3 + r4),
         "sum_slack_mm": float(r3 + r4 - r1 - r2),
     }
-    sig, tau = prob.sigma, prob.tau
-    coll = _collinear_angles(links, sig)
+    coll = _collinear_angles(programs[sig], x13)
     f1, f6 = prob.flexion_deg
     collinear = []
     for t, c in coll:
-        p = watt1_pose(links, np.array([t]), sig, tau)
-        th6 = float(np.degrees(p.theta6[0]))
+        th6 = float(np.degrees(_theta6(programs[sig], x13, t)[0]))
         collinear.append(
             {
                 "theta2": t,
@@ -1280,8 +1322,7 @@ def verify_published(problem: KneeProblem | None = None) -> dict[str, Any]:
         "point6_miss_deg": miss(anti[0]["theta6_deg"], f6) if anti else None,
     }
     th_icr = np.array(best_theta[sig])
-    p_icr = watt1_pose(links, th_icr, sig, tau)
-    th6_icr = np.degrees(p_icr.theta6)
+    th6_icr = np.degrees(_theta6(programs[sig], x13, th_icr))
     flex_at_icr = {
         "point1_theta2": float(th_icr[0]),
         "point1_theta6_deg": float(th6_icr[0]),
