@@ -198,9 +198,11 @@ def cli() -> None:
 
     \b
     Built-in problems:
-      knee   seed 000: Watt I six-bar knee, ICR through six polode points
-      biped  seed 002: eight-bar biped leg, foot through 20 gait points
-      path   four-bar path generation through your own points (--targets CSV)
+      knee      seed 000: Watt I six-bar knee, ICR through six polode points
+      biped     seed 002: eight-bar biped leg, foot through 20 gait points
+      path      path generation through your points (--targets CSV, --linkage)
+      motion    rigid-body guidance through your poses (x, y, angle)
+      function  an output angle following a function of the crank angle
     Every command writes under ./out/ unless told otherwise.
     """
 
@@ -229,6 +231,112 @@ _path_options = [
                  help="Path problem: the joint that must pass the targets  [default: the "
                       "linkage's first tracked joint]"),
 ]
+
+
+_task_options = [
+    click.option("--angle-unit", type=click.Choice(["deg", "rad"]),
+                 help="Motion/function problems: unit of the CSV's angles  [default: deg, or "
+                      "the unit the CSV header names]"),
+    click.option("--link", metavar="LINK",
+                 help="Motion problem: the guided link  [default: the link that carries the "
+                      "tracked point]"),
+    click.option("--output-link", "output_link", metavar="LINK",
+                 help="Function problem: the output link  [default: the input four-bar's "
+                      "rocker]"),
+    click.option("--function", "function_expr", metavar="EXPR",
+                 help="Function problem: y = f(x), e.g. 'log10(x)' (with --x-range, "
+                      "--input-range, --output-range) instead of --targets"),
+    click.option("--x-range", metavar="A,B", help="Function problem: the range of x."),
+    click.option("--input-range", metavar="A,B",
+                 help="Function problem: the crank angles x maps onto (deg)."),
+    click.option("--output-range", metavar="A,B",
+                 help="Function problem: the output angles f(x) maps onto (deg)."),
+    click.option("--points", type=click.IntRange(3, 50),
+                 help="Function problem: precision points, Chebyshev spaced  [default: 5]"),
+]
+
+
+def _pair(text: str | None, option: str) -> tuple[float, float]:
+    """``"A,B"`` as two finite numbers."""
+    import math
+
+    parts = (text or "").split(",")
+    try:
+        a, b = (float(v) for v in parts)
+    except ValueError:
+        raise UserError(f"{option} {text!r}: expected two numbers A,B") from None
+    if not (math.isfinite(a) and math.isfinite(b)) or a == b:
+        raise UserError(f"{option} {text!r}: expected two different finite numbers A,B")
+    return a, b
+
+
+def _task_from_cli(name: str, targets: str | None, timing: str | None, unit: str | None,
+                   linkage: str | None, tracked: str | None, opts: dict[str, Any],
+                   err: Console | None) -> Problem:
+    """The motion or function problem of the command line's task options."""
+    import math
+
+    from .kinematics.linkage import LinkageError
+    from .problemfile import _read_text, parse_columns_csv, parse_timing
+    from .problems.path import resolve_linkage
+
+    angle_unit = opts.get("angle_unit") or "deg"
+    k = math.pi / 180.0 if angle_unit == "deg" else 1.0
+    settings: dict[str, Any] = {}
+    if linkage is not None:
+        try:
+            lk = resolve_linkage(linkage)
+        except LinkageError as e:
+            raise UserError(f"--linkage {linkage}: {e}") from None
+        settings["linkage"] = linkage if not Path(linkage).suffix else lk
+    if name == "function":
+        if tracked or opts.get("link") or timing:
+            raise UserError("--tracked/--link/--timing do not apply to 'function' (its timing "
+                            "is its input angles)")
+        if opts.get("output_link"):
+            settings["output"] = opts["output_link"]
+        if opts.get("function_expr"):
+            from .problems.function import mapped_function
+
+            if targets:
+                raise UserError("give --function or --targets, not both")
+            try:
+                pts, expr = mapped_function(
+                    opts["function_expr"], _pair(opts.get("x_range"), "--x-range"),
+                    tuple(v * k for v in _pair(opts.get("input_range"), "--input-range")),
+                    tuple(v * k for v in _pair(opts.get("output_range"), "--output-range")),
+                    opts.get("points") or 5)
+            except ValueError as e:
+                raise UserError(str(e)) from None
+            settings.update(targets=pts, function=expr)
+        else:
+            if not targets:
+                raise UserError("problem 'function' needs --targets FILE.csv (input,output "
+                                "angle columns) or --function EXPR with its ranges")
+            pts = parse_columns_csv(_read_text(Path(targets), "CSV file"), ("input", "output"),
+                                    units={"input": angle_unit, "output": angle_unit},
+                                    source=targets, min_points=3)
+            settings["targets"] = pts * k
+    else:
+        if opts.get("output_link") or opts.get("function_expr"):
+            raise UserError("--output-link/--function apply to the 'function' problem only")
+        if not targets:
+            raise UserError("problem 'motion' needs --targets FILE.csv (x,y,angle columns)")
+        lu = unit or "m"
+        pts = parse_columns_csv(_read_text(Path(targets), "CSV file"), ("x", "y", "angle"),
+                                units={"x": lu, "y": lu, "angle": angle_unit}, source=targets,
+                                min_points=3)
+        pts[:, 2] *= k
+        settings.update(targets=pts, length_unit=lu)
+        if tracked:
+            settings["tracked"] = tracked
+        if opts.get("link"):
+            settings["link"] = opts["link"]
+        if timing:
+            settings["timing"] = parse_timing(timing, n_rows=len(pts))
+    if name == "function" and unit:
+        raise UserError("--unit does not apply to 'function' (angles only)")
+    return build_problem(name, **settings)
 
 
 def _add(options: list) -> Any:
@@ -323,6 +431,7 @@ def _save_result(data: dict[str, Any], out_dir: Path, plot: bool, unit: str,
 
             plot_report(data["report"], folder / "result.png", title=_title(data), unit=unit)
             written.append(folder / "result.png")
+            written += _plot_knee_suite(data, folder / "knee.png")
         return written
 
     try:
@@ -350,6 +459,7 @@ def _save_result(data: dict[str, Any], out_dir: Path, plot: bool, unit: str,
 @click.option("--max-time", type=click.FloatRange(min=0, min_open=True), help="Seconds.")
 @_add(_problem_options)
 @_add(_path_options)
+@_add(_task_options)
 @click.option("--out", type=click.Path(file_okay=False),
               help="Output folder  [default: the problem file's [output] dir, else "
                    "out/PROBLEM-ALGORITHM-seedN]")
@@ -369,8 +479,8 @@ def run_cmd(target: str, algorithm: str | None, seed: int, population: int | Non
             cranks: str | None, targets: str | None, timing: str | None, unit: str | None,
             linkage: str | None, tracked: str | None,
             out: str | None, force: bool, allow_roots: tuple[str, ...], quiet: bool,
-            as_json: bool, no_plot: bool) -> None:
-    """Synthesise a mechanism: TARGET is knee, biped, path, or a problem FILE.toml.
+            as_json: bool, no_plot: bool, **task_opts: Any) -> None:
+    """Synthesise a mechanism: TARGET is knee, biped, path, motion, function or a FILE.toml.
 
     The output folder is created and checked before the search.  Ctrl-C stops
     the search after the current generation and saves the best design so far
@@ -389,7 +499,9 @@ def run_cmd(target: str, algorithm: str | None, seed: int, population: int | Non
         given = [f for f, v in (("--length-max", length_max), ("--pivot-box", pivot_box),
                                  ("--cranks", cranks), ("--targets", targets),
                                  ("--timing", timing), ("--unit", unit),
-                                 ("--linkage", linkage), ("--tracked", tracked))
+                                 ("--linkage", linkage), ("--tracked", tracked),
+                                 *(("--" + k.replace("_", "-"), v)
+                                   for k, v in task_opts.items()))
                  if v is not None]
         if given:
             raise UserError(f"{'/'.join(given)}: a problem file sets the problem's settings in "
@@ -408,11 +520,20 @@ def run_cmd(target: str, algorithm: str | None, seed: int, population: int | Non
         if length_max is not None or pivot_box is not None or cranks is not None:
             raise UserError("--length-max/--pivot-box/--cranks do not apply to 'path'; use a "
                             "problem file's [bounds] (mechsynth example path)")
+        if any(v is not None for v in task_opts.values()):
+            raise UserError("--angle-unit/--link/--output-link/--function/... apply to the "
+                            "'motion' and 'function' problems")
         problem = _path_from_cli(targets, timing, unit, err, linkage, tracked)
+    elif target in ("motion", "function"):
+        if length_max is not None or pivot_box is not None or cranks is not None:
+            raise UserError(f"--length-max/--pivot-box/--cranks do not apply to '{target}'")
+        problem = _task_from_cli(target, targets, timing, unit, linkage, tracked, task_opts,
+                                 err)
     else:
-        if targets or timing or unit or linkage or tracked:
-            raise UserError("--targets/--timing/--unit/--linkage/--tracked apply to the "
-                            "'path' problem only")
+        if targets or timing or unit or linkage or tracked or any(
+                v is not None for v in task_opts.values()):
+            raise UserError("--targets/--timing/--unit/--linkage/--tracked and the task "
+                            "options apply to the path, motion and function problems")
         if target not in PROBLEMS:
             build_problem(target)  # the unknown-problem message
         algorithm = algorithm or DEFAULT_ALGORITHM.get(target, "lshade")
@@ -470,6 +591,18 @@ def run_cmd(target: str, algorithm: str | None, seed: int, population: int | Non
         err.print("interrupted: the best design so far is saved (result.json says "
                   "\"interrupted\": true)")
         raise click.exceptions.Exit(130)
+
+
+def _plot_knee_suite(data: dict[str, Any], path: Path) -> list[Path]:
+    """A knee result's suite picture (stability, toe clearance, envelope): ``[path]``."""
+    report = data.get("report")
+    if data.get("problem") != "knee" or not isinstance(report, dict) \
+            or not isinstance(report.get("knee_suite"), dict):
+        return []
+    from .report.knee_plots import plot_knee
+
+    plot_knee(report, path, title=_title(data))
+    return [path]
 
 
 def _title(data: dict[str, Any]) -> str:
@@ -602,6 +735,10 @@ def evaluate_cmd(problem_name: str, design_file: str, length_max: float | None,
         from .report.plots import plot_report
 
         plot_report(result["report"], plot, title=_title(result), unit=problem.length_unit)
+        stem = Path(plot).stem
+        for f in _plot_knee_suite(result, Path(plot).with_name(
+                "knee.png" if stem == "result" else f"{stem}-knee.png")):
+            err.print(f"wrote {f}")
     if as_json:
         click.echo(json.dumps(result, indent=2))
         return

@@ -20,7 +20,7 @@ Layout
     length = "mm"             # "mm" | "m": every length in the file (and the CSV)
     angle = "deg"             # "deg" | "rad": every angle in the file
 
-    [linkage]                 # path only; default: the four-bar
+    [linkage]                 # path, motion, function; default: the four-bar
     name = "stephenson3"      # a shipped linkage (mechsynth linkages), or
     file = "my_linkage.toml"  #   a description inside this file's folder
     tracked = "P"             # optional: the joint that passes the targets
@@ -85,6 +85,23 @@ name unless it lies inside a root the caller allows (``mechsynth run FILE.toml
 are refused before any work; messages about a file's content echo at most a
 short, sanitised excerpt of it.
 
+Motion and function problems
+----------------------------
+``type = "motion"``: ``[targets]`` rows ``[x, y, angle]`` (a CSV with x, y and
+angle columns; ``angle_deg`` in a header names its unit), ``[problem]`` keys
+``link`` (the guided link) and ``length_scale``.  ``type = "function"``:
+``[targets]`` rows ``[input, output]`` angles, or a ``[function]`` table::
+
+    [function]
+    expression = "log10(x)"   # y = f(x): numbers, x, pi, e, + - * / **, sin, log10, ...
+    x_range = [1, 10]
+    input_range = [0, 90]     # the crank angles x maps onto ([units].angle)
+    output_range = [0, 60]    # the output angles f(x) maps onto
+    points = 5                # Chebyshev-spaced precision points
+    spacing = "chebyshev"     # or "even"
+
+and ``[problem] output = "rocker"`` (the output link); no ``[timing]``.
+
 CSV targets
 -----------
 Comma-, semicolon- or tab-separated; ``#`` comment lines and blank lines are
@@ -137,12 +154,15 @@ __all__ = [
 
 #: problem types a file may name -> "module:Class".
 PROBLEM_TYPES: dict[str, str] = {
+    "motion": "mechsynth.problems.motion:MotionProblem",
+    "function": "mechsynth.problems.function:FunctionProblem",
     "path": "mechsynth.problems.path:PathProblem",
     "knee": "mechsynth.problems.knee:KneeProblem",
     "biped": "mechsynth.problems.biped:BipedProblem",
 }
 #: problem type -> the mechanism it synthesises (the optional ``[problem].mechanism``).
-MECHANISMS: dict[str, str] = {"path": "fourbar", "knee": "watt1", "biped": "eightbar"}
+MECHANISMS: dict[str, str] = {"path": "fourbar", "motion": "fourbar", "function": "fourbar",
+                              "knee": "watt1", "biped": "eightbar"}
 #: length unit -> metres per unit.
 LENGTH_UNITS: dict[str, float] = {"m": 1.0, "mm": 1e-3}
 #: angle unit -> radians per unit.
@@ -505,10 +525,13 @@ def check_points(ctx: _Ctx, pts: NDArray[np.float64], path: Sequence[str], min_p
 
 # ================================================================= CSV
 _UNIT_RX = re.compile(
-    r"^\s*(?P<name>[A-Za-z]+)\s*(?:[_ ]\s*(?P<u1>mm|m)|\[\s*(?P<u2>mm|m)\s*\]|"
-    r"\(\s*(?P<u3>mm|m)\s*\))?\s*$",
+    r"^\s*(?P<name>[A-Za-z]+)\s*(?:[_ ]\s*(?P<u1>mm|m|deg|rad)|\[\s*(?P<u2>mm|m|deg|rad)\s*\]|"
+    r"\(\s*(?P<u3>mm|m|deg|rad)\s*\))?\s*$",
     re.IGNORECASE,
 )
+#: the unit kind of a CSV column, by its name.
+_COLUMN_KINDS = {"x": "length", "y": "length", "angle": "angle", "input": "angle",
+                 "output": "angle"}
 
 
 def _header_col(cell: str) -> tuple[str, str | None] | None:
@@ -529,19 +552,35 @@ def _parse_float(cell: str) -> float | None:
         return None
 
 
-def parse_targets_csv(
-    text: str, *, unit: str = "m", source: str = "<csv>", min_points: int = 1
+def parse_columns_csv(
+    text: str, names: Sequence[str], *, units: Mapping[str, str], source: str = "<csv>",
+    min_points: int = 1, max_abs: Mapping[str, float] | None = None,
 ) -> NDArray[np.float64]:
-    """Parse CSV text of target points into an array ``(N, 2)`` in ``unit``.
+    """Parse CSV text of named numeric columns (see :func:`_parse_columns`)."""
+    return _parse_columns(text, names, units=units, source=source, min_points=min_points,
+                          max_abs=max_abs)[0]
+
+
+def _parse_columns(
+    text: str, names: Sequence[str], *, units: Mapping[str, str], source: str = "<csv>",
+    min_points: int = 1, max_abs: Mapping[str, float] | None = None,
+) -> tuple[NDArray[np.float64], list[int]]:
+    """Parse CSV text of named numeric columns into an array ``(N, len(names))``.
+
+    Either exactly ``len(names)`` numeric columns without a header, or a header
+    naming each of ``names`` once (other columns ignored), optionally with a
+    unit (``x_mm``, ``angle [deg]``, ``input (rad)``) that is converted to the
+    column's unit in ``units`` (lengths "m"/"mm", angles "deg"/"rad").  At most
+    :data:`MAX_TARGETS` rows; every value finite and within ``max_abs``.
 
     Raises
     ------
     UserError
-        On a bad header, a missing, non-numeric, NaN or infinite value, too few
-        points or consecutive duplicates (the message gives the CSV line).
+        On a bad header, a missing, non-numeric, non-finite or out-of-range
+        value, or too few or too many rows (the message gives the CSV line and a
+        short, sanitised excerpt).
     """
-    if unit not in LENGTH_UNITS:
-        raise UserError(f"{source}: unknown length unit {unit!r}; allowed: mm, m")
+    k = len(names)
 
     def fail(line: int, what: str, found: Any, allowed: str) -> UserError:
         shown = excerpt(found) if isinstance(found, str) else _show(found)
@@ -549,11 +588,12 @@ def parse_targets_csv(
 
     text = text.removeprefix("\ufeff")
     if "\x00" in text:
-        raise UserError(f"{source}: contains NUL bytes; allowed: CSV text of x, y numbers")
+        raise UserError(f"{source}: contains NUL bytes; allowed: CSV text of "
+                        f"{', '.join(names)} numbers")
     lines = [(i + 1, ln) for i, ln in enumerate(text.splitlines())]
     body = [(i, ln) for i, ln in lines if ln.strip() and not ln.lstrip().startswith("#")]
     if not body:
-        raise UserError(f"{source}: no data rows; allowed: rows of x, y numbers")
+        raise UserError(f"{source}: no data rows; allowed: rows of {', '.join(names)} numbers")
     first_no, first = body[0]
     delim = ","
     for d in (",", ";", "\t"):
@@ -574,78 +614,101 @@ def parse_targets_csv(
 
     head = cells(first)
     numeric = [_parse_float(c) for c in head]
-    src_unit: str | None = None
-    ix, iy = 0, 1
+    idx = list(range(k))
+    src_units: list[str | None] = [None] * k
     rows = body
     has_header = not all(v is not None for v in numeric)
+    header_eg = ",".join(names)
     if not has_header:
-        if len(head) != 2:
-            raise fail(
-                first_no,
-                f"expected 2 columns (x, y) without a header, got {len(head)}",
-                first,
-                "x,y rows, or a header naming x and y",
-            )
+        if len(head) != k:
+            raise fail(first_no, f"expected {k} columns ({', '.join(names)}) without a header, "
+                       f"got {len(head)}", first, f"{header_eg} rows, or a header naming them")
     else:
         cols = [_header_col(c) for c in head]
-        names = [c[0] if c else None for c in cols]
-        if names.count("x") != 1 or names.count("y") != 1:
-            raise fail(
-                first_no,
-                "the header does not name one x and one y column",
-                first,
-                "a header such as 'x,y', 'x_mm,y_mm', 'x [m],y [m]', or no header",
-            )
-        ix, iy = names.index("x"), names.index("y")
-        ux, uy = cols[ix][1], cols[iy][1]  # type: ignore[index]
-        if ux != uy and ux is not None and uy is not None:
-            raise fail(first_no, "x and y columns have different units", first, "one unit")
-        src_unit = ux or uy
+        found = [c[0] if c else None for c in cols]
+        if any(found.count(n) != 1 for n in names):
+            raise fail(first_no, f"the header does not name one {' and one '.join(names)} "
+                       "column", first, f"a header such as '{header_eg}' (units like "
+                       f"'{names[0]}_mm' or 'angle_deg'), or no header")
+        idx = [found.index(n) for n in names]
+        for j, n in enumerate(names):
+            u = cols[idx[j]][1]  # type: ignore[index]
+            kind = _COLUMN_KINDS.get(n, "length")
+            if u is not None and (u in LENGTH_UNITS) != (kind == "length"):
+                raise fail(first_no, f"column {n!r} has the unit {u!r}", first,
+                           "mm or m for x and y, deg or rad for angles")
+            src_units[j] = u
+        kinds = {_COLUMN_KINDS.get(n, "length") for n in names}
+        for kind in kinds:
+            us = {src_units[j] for j, n in enumerate(names)
+                  if _COLUMN_KINDS.get(n, "length") == kind and src_units[j] is not None}
+            if len(us) > 1:
+                what = "x and y columns" if kind == "length" else "angle columns"
+                raise fail(first_no, f"{what} have different units", first, "one unit")
         rows = body[1:]
     if len(rows) > MAX_TARGETS:
         raise UserError(
             f"{source}: {len(rows)} target rows; allowed: at most {MAX_TARGETS} "
             "(thin the points, e.g. every k-th row)"
         )
-    pts = np.empty((len(rows), 2))
-    line_nos = []
+    out = np.empty((len(rows), k))
+    limits = max_abs or {}
     for r, (no, ln) in enumerate(rows):
         c = cells(ln)
-        if (has_header and len(c) != len(head)) or (not has_header and len(c) != 2):
-            raise fail(
-                no,
-                f"expected {len(head) if has_header else 2} columns, got {len(c)}",
-                ln,
-                "one value per column of the header" if has_header else "x, y per row",
-            )
-        for j, col in ((ix, "x"), (iy, "y")):
-            s = c[j].strip()
-            if not s:
+        if (has_header and len(c) != len(head)) or (not has_header and len(c) != k):
+            raise fail(no, f"expected {len(head) if has_header else k} columns, got {len(c)}",
+                       ln, "one value per column of the header" if has_header
+                       else f"{', '.join(names)} per row")
+        for j, col in enumerate(names):
+            sv = c[idx[j]].strip()
+            if not sv:
                 raise fail(no, f"missing {col} value", ln, "finite numbers")
-            v = _parse_float(s)
+            v = _parse_float(sv)
             if v is None:
-                raise fail(no, f"non-numeric {col} value", s, "finite numbers")
+                raise fail(no, f"non-numeric {col} value", sv, "finite numbers")
             if not math.isfinite(v):
-                raise fail(no, f"{col} value is not finite", s, "finite numbers")
-            if abs(v) > MAX_COORDINATE:
-                raise fail(no, f"{col} value is out of range", s,
-                           f"|{col}| <= {MAX_COORDINATE:g} (in the file's length unit)")
-            pts[r, 0 if col == "x" else 1] = v
-        line_nos.append(no)
-    if src_unit is not None and src_unit != unit:
-        pts *= LENGTH_UNITS[src_unit] / LENGTH_UNITS[unit]
-    if pts.shape[0] < min_points:
+                raise fail(no, f"{col} value is not finite", sv, "finite numbers")
+            lim = limits.get(col, MAX_COORDINATE)
+            if abs(v) > lim:
+                raise fail(no, f"{col} value is out of range", sv,
+                           f"|{col}| <= {lim:g} (in the file's unit)")
+            out[r, j] = v
+    for j, col in enumerate(names):
+        u = src_units[j]
+        want = units.get(col)
+        if u is not None and want is not None and u != want:
+            table = LENGTH_UNITS if u in LENGTH_UNITS else ANGLE_UNITS
+            out[:, j] *= table[u] / table[want]
+    if out.shape[0] < min_points:
         raise UserError(
             f"{source}: too few target points: the problem needs at least {min_points}; "
-            f"found {pts.shape[0]}; allowed: >= {min_points} rows"
+            f"found {out.shape[0]}; allowed: >= {min_points} rows"
         )
+    return out, [no for no, _ in rows]
+
+
+def parse_targets_csv(
+    text: str, *, unit: str = "m", source: str = "<csv>", min_points: int = 1
+) -> NDArray[np.float64]:
+    """Parse CSV text of target points into an array ``(N, 2)`` in ``unit``.
+
+    Raises
+    ------
+    UserError
+        On a bad header, a missing, non-numeric, NaN or infinite value, too few
+        points or consecutive duplicates (the message gives the CSV line).
+    """
+    if unit not in LENGTH_UNITS:
+        raise UserError(f"{source}: unknown length unit {unit!r}; allowed: mm, m")
+    pts, line_nos = _parse_columns(text, ("x", "y"), units={"x": unit, "y": unit},
+                                   source=source, min_points=min_points)
     k = _first_duplicate(pts)
     if k is not None:
-        raise fail(
-            line_nos[k + 1],
-            f"the point repeats the one on line {line_nos[k]} (consecutive duplicates)",
-            rows[k + 1][1],
-            "distinct consecutive points",
+        raise UserError(
+            f"{source} line {line_nos[k + 1]}: the point repeats the one on line "
+            f"{line_nos[k]} (consecutive duplicates); found "
+            f"{excerpt(f'{pts[k + 1, 0]:g},{pts[k + 1, 1]:g}')}; allowed: distinct "
+            "consecutive points"
         )
     return pts
 
@@ -885,6 +948,7 @@ _TOP_KEYS = (
     "units",
     "linkage",
     "targets",
+    "function",
     "timing",
     "constraints",
     "bounds",
@@ -930,6 +994,8 @@ def _build(ctx: _Ctx, data: dict[str, Any], base: Path) -> ProblemSpec:
 
     if ptype == "path":
         settings = _path_settings(ctx, data, prob, lunit, aunit, base, cls)
+    elif ptype in ("motion", "function"):
+        settings = _path_settings(ctx, data, prob, lunit, aunit, base, cls, ptype)
     else:
         settings = _generic_settings(ctx, data, prob, ptype, lunit, aunit, base, cls)
     try:
@@ -962,6 +1028,13 @@ def _build(ctx: _Ctx, data: dict[str, Any], base: Path) -> ProblemSpec:
     )
 
 
+#: the target columns of each task type, and their unit kinds.
+TASK_COLUMNS: dict[str, tuple[str, ...]] = {
+    "path": ("x", "y"), "knee": ("x", "y"), "motion": ("x", "y", "angle"),
+    "function": ("input", "output"),
+}
+
+
 def _targets_section(
     ctx: _Ctx,
     data: dict[str, Any],
@@ -969,45 +1042,63 @@ def _targets_section(
     base: Path,
     min_points: int,
     extra_keys: Sequence[str] = (),
+    columns: Sequence[str] = ("x", "y"),
+    aunit: str = "deg",
 ) -> tuple[NDArray[np.float64], dict[str, Any]]:
+    """``[targets]``: inline rows or a CSV of ``columns``; lengths in ``lunit``, angles in rad."""
     tg = _table(ctx, data["targets"], ("targets",))
     _keys(ctx, tg, ("targets",), ("points", "csv", *extra_keys))
+    k = len(columns)
+    row_eg = "[" + ", ".join(columns) + "]"
+    what_row = "an [x, y] pair" if k == 2 and tuple(columns) == ("x", "y") else f"a {row_eg} row"
     if ("points" in tg) == ("csv" in tg):
         raise ctx.fail(
             ("targets",),
             "give exactly one of 'points' and 'csv'",
             list(tg),
-            'points = [[x, y], ...] or csv = "file.csv"',
+            f'points = [{row_eg}, ...] or csv = "file.csv"',
             show_found=False,
         )
+    angles = [j for j, c in enumerate(columns) if _COLUMN_KINDS.get(c) == "angle"]
     if "points" in tg:
         raw = tg["points"]
         path = ("targets", "points")
-        allowed = "an array of [x, y] number pairs"
+        allowed = ("an array of [x, y] number pairs" if what_row.endswith("pair")
+                   else f"an array of {row_eg} rows of numbers")
         if not isinstance(raw, list):
             raise ctx.fail(path, f"expected an array, got a {_type_name(raw)}", raw, allowed)
         if len(raw) > MAX_TARGETS:
             raise ctx.fail(path, "too many target points", f"{len(raw)} points",
                            f"at most {MAX_TARGETS}", show_found=True)
-        pts = np.empty((len(raw), 2))
+        pts = np.empty((len(raw), k))
         for i, row in enumerate(raw):
-            if not isinstance(row, list) or len(row) != 2 or not all(_is_num(v) for v in row):
-                raise ctx.fail(
-                    path, f"point {i + 1} is not an [x, y] pair of numbers", row, allowed
-                )
+            if not isinstance(row, list) or len(row) != k or not all(_is_num(v) for v in row):
+                raise ctx.fail(path, f"point {i + 1} is not {what_row} of numbers", row,
+                               allowed)
             if not all(math.isfinite(float(v)) for v in row):
                 raise ctx.fail(path, f"point {i + 1} is not finite", row, allowed)
             if not all(abs(float(v)) <= MAX_COORDINATE for v in row):
                 raise ctx.fail(path, f"point {i + 1} is out of range", row,
-                               f"|x|, |y| <= {MAX_COORDINATE:g} (in [units].length)")
-            pts[i] = [float(row[0]), float(row[1])]
-        check_points(ctx, pts, path, min_points)
+                               f"magnitudes <= {MAX_COORDINATE:g} (in [units])")
+            pts[i] = [float(v) for v in row]
+        if k == 2 and not angles:
+            check_points(ctx, pts, path, min_points)
+        elif pts.shape[0] < min_points:
+            raise ctx.fail(path, f"too few targets: the problem needs at least {min_points}",
+                           pts.shape[0], f">= {min_points} rows")
     else:
         name = _string(ctx, tg["csv"], ("targets", "csv"))
         if not name.strip() or "\x00" in name:
             raise ctx.fail(("targets", "csv"), "empty or invalid file name", name, "a CSV path")
         p = contained_path(ctx, ("targets", "csv"), name, base, "CSV file")
-        pts = read_targets_csv(p, unit=lunit, min_points=min_points)
+        if tuple(columns) == ("x", "y"):
+            pts = read_targets_csv(p, unit=lunit, min_points=min_points)
+        else:
+            units = {c: (aunit if _COLUMN_KINDS.get(c) == "angle" else lunit) for c in columns}
+            pts = parse_columns_csv(_read_text(p, "CSV file"), columns, units=units,
+                                    source=str(p), min_points=min_points)
+    for j in angles:
+        pts[:, j] *= ANGLE_UNITS[aunit]
     return pts, tg
 
 
@@ -1039,6 +1130,36 @@ def _linkage_section(ctx: _Ctx, v: Any, base: Path) -> dict[str, Any]:
     return out
 
 
+#: ``[problem]`` keys of each task type besides type, mechanism, title, curve_samples.
+_TASK_KEYS: dict[str, tuple[str, ...]] = {
+    "path": (), "motion": ("link", "length_scale"), "function": ("output",),
+}
+
+
+def _function_section(ctx: _Ctx, data: dict[str, Any], ak: float) -> dict[str, Any]:
+    """``[function]``: ``y = f(x)`` mapped onto the input and output angles."""
+    from .problems.function import mapped_function
+
+    fn = _table(ctx, data["function"], ("function",))
+    _keys(ctx, fn, ("function",), ("expression", "x_range", "input_range", "output_range",
+                                   "points", "spacing"),
+          ("expression", "x_range", "input_range", "output_range"))
+    expr = _string(ctx, fn["expression"], ("function", "expression"))
+    xr = _numbers(ctx, fn["x_range"], ("function", "x_range"), 2)
+    ir = [v * ak for v in _numbers(ctx, fn["input_range"], ("function", "input_range"), 2)]
+    orr = [v * ak for v in _numbers(ctx, fn["output_range"], ("function", "output_range"), 2)]
+    n = _integer(ctx, fn.get("points", 5), ("function", "points"), 3)
+    spacing = _choice(ctx, fn.get("spacing", "chebyshev"), ("function", "spacing"),
+                      ("chebyshev", "even"))
+    try:
+        pts, expression = mapped_function(expr, (xr[0], xr[1]), (ir[0], ir[1]),
+                                          (orr[0], orr[1]), n, spacing)
+    except ValueError as e:
+        raise ctx.fail(("function",), str(e), None, "a function of x over the ranges",
+                       show_found=False) from None
+    return {"targets": pts, "function": expression}
+
+
 def _path_settings(
     ctx: _Ctx,
     data: dict[str, Any],
@@ -1047,20 +1168,40 @@ def _path_settings(
     aunit: str,
     base: Path,
     cls: type,
+    ptype: str = "path",
 ) -> dict[str, Any]:
-    _keys(ctx, prob, ("problem",), ("type", "mechanism", "title", "curve_samples"))
+    """The settings of a task on a linkage: path, motion or function generation."""
+    _keys(ctx, prob, ("problem",), ("type", "mechanism", "title", "curve_samples",
+                                    *_TASK_KEYS[ptype]))
     ak = ANGLE_UNITS[aunit]
-    settings: dict[str, Any] = {"length_unit": lunit}
+    settings: dict[str, Any] = {} if ptype == "function" else {"length_unit": lunit}
+    if "link" in prob:
+        settings["link"] = _string(ctx, prob["link"], ("problem", "link"))
+    if "output" in prob:
+        settings["output"] = _string(ctx, prob["output"], ("problem", "output"))
+    if "length_scale" in prob:
+        settings["length_scale"] = _number(ctx, prob["length_scale"],
+                                           ("problem", "length_scale"))
+    if ptype == "function" and "timing" in data:
+        raise ctx.fail(("timing",), "a function problem's timing is its input angles", None,
+                       "no [timing] table", show_found=False)
     if "curve_samples" in prob:
         settings["curve_samples"] = _integer(
             ctx, prob["curve_samples"], ("problem", "curve_samples"), 8
         )
-    if "targets" not in data:
+    cols = TASK_COLUMNS[ptype]
+    if ptype == "function" and "function" in data:
+        settings.update(_function_section(ctx, data, ak))
+        if "targets" in data:
+            raise ctx.fail(("targets",), "give [function] or [targets], not both", None,
+                           "one of them", show_found=False)
+    elif "targets" not in data:
         raise ctx.fail(
             (),
             "missing required table [targets]",
             None,
-            '[targets] with points = [[x, y], ...] or csv = "file.csv"',
+            f'[targets] with points = [[{", ".join(cols)}], ...] or csv = "file.csv"'
+            + (" (or a [function] table)" if ptype == "function" else ""),
             show_found=False,
         )
     if "linkage" in data:
@@ -1073,7 +1214,11 @@ def _path_settings(
                 raise ctx.fail(("problem", "mechanism"), "names another linkage than [linkage]",
                                mech, repr(name))
     min_pts = int(getattr(cls, "min_targets", 3))
-    pts, tg = _targets_section(ctx, data, lunit, base, min_pts, ("closed",))
+    if "targets" in settings:  # from [function]
+        pts, tg = settings["targets"], {}
+    else:
+        pts, tg = _targets_section(ctx, data, lunit, base, min_pts,
+                                   ("closed",) if ptype != "function" else (), cols, aunit)
     settings["targets"] = pts
     n_rows = pts.shape[0]
     if "closed" in tg:

@@ -588,7 +588,9 @@ class LShade(Algorithm):
 
         ``x0`` (k, d) optionally replaces the first k random individuals of the
         first run's initial population (clipped to the bounds): a warm start.
-        Without it the run is unchanged.
+        Without it, a problem that offers ``initial_designs()`` (designs known
+        to be good starts, e.g. an exact solution through some of the targets)
+        seeds the population with them; otherwise the run is unchanged.
         """
         lo = np.asarray(problem.lower, dtype=float).reshape(-1)
         hi = np.asarray(problem.upper, dtype=float).reshape(-1)
@@ -600,6 +602,10 @@ class LShade(Algorithm):
             raise ValueError("lshade: every lower bound must be <= its upper bound")
         dim = lo.size
         rng = np.random.default_rng(seed)
+        if x0 is None and callable(getattr(problem, "initial_designs", None)):
+            x0 = problem.initial_designs()  # type: ignore[attr-defined]
+            if x0 is not None and np.size(x0) == 0:
+                x0 = None
         init = None if x0 is None else np.atleast_2d(np.asarray(x0, dtype=float))
         if init is not None and init.shape[1] != dim:
             raise ValueError(f"lshade: x0 must have {dim} columns, got {init.shape[1]}")

@@ -14,6 +14,8 @@ PROBLEMS: dict[str, str] = {
     "knee": "mechsynth.problems.knee:KneeProblem",
     "biped": "mechsynth.problems.biped:BipedProblem",
     "path": "mechsynth.problems.path:PathProblem",
+    "motion": "mechsynth.problems.motion:MotionProblem",
+    "function": "mechsynth.problems.function:FunctionProblem",
 }
 
 

@@ -240,6 +240,7 @@ class LinkageTask(Problem):
         curve_samples: int,
         motion_samples: int,
         extra_variables: tuple[tuple[str, float, float], ...] = (),
+        fixed: Mapping[str, float] | None = None,
     ) -> None:
         """Configure the linkage, the timing, the variables, the bounds and the constraints.
 
@@ -254,6 +255,9 @@ class LinkageTask(Problem):
             The points whose bounding box scales the default bounds.
         extra_variables : tuple of (name, lower, upper)
             The task's own design variables, placed after the linkage's.
+        fixed : mapping, optional
+            Linkage variables the task fixes (name -> value), e.g. the
+            normalisations of a scale-free task.
         """
         self._scale_points = as_points(scale_points)
         for name, v, lo, hi in (("curve_samples", curve_samples, 8, 100_000),
@@ -312,6 +316,11 @@ class LinkageTask(Problem):
         self.tracked = tracked
         if bounds is not None and not isinstance(bounds, Mapping):
             raise ValueError(f"{self.name}: bounds must be a mapping of [min, max], got {bounds!r}")
+        self._fixed = dict(fixed or {})
+        unknown = [k for k in self._fixed if k not in {v.name for v in base.variables}]
+        if unknown:
+            raise ValueError(f"{self.name}: cannot fix {unknown[0]!r}: not a variable of "
+                             f"linkage {base.name!r}")
         self.linkage = self._configure(base, dict(bounds or {}))
         self.program: Program = self.linkage.compile()
 
@@ -391,6 +400,10 @@ class LinkageTask(Problem):
         changes: dict[str, dict[str, Any]] = {}
         for v in base.variables:
             if v.same_as is not None:
+                continue
+            if v.name in self._fixed:
+                changes[v.name] = {"value": float(self._fixed[v.name]), "bounds": None,
+                                   "default": None}
                 continue
             if v.kind == "sign":
                 if self.circuit == "free":

@@ -1,0 +1,446 @@
+"""Function generation: the angle of an output link follows a function of the crank angle.
+
+Targets are input/output angle pairs ``(x_k, y_k)`` (radians), or a function
+``y = f(x)`` sampled at precision points over a range (Chebyshev spacing by
+default, :func:`chebyshev_points`).  The crank turns from a free start ``θ_s``
+by the prescribed increments, ``θ_k = θ_s + (x_k − x_1)``; the output link's
+angle (the direction of its first two joints) must equal ``ψ_0 + y_k`` with a
+free reference ``psi0``.  Everything else — the linkage's variables and
+defects — is :mod:`~mechsynth.problems.task`'s.  Function generation is free of
+scale, so the bounds scale with a unit square (lengths in [0.02, 4]) unless
+the user's bounds say otherwise.
+
+Objective
+---------
+``J = Σ_k wrap(ψ(θ_k) − ψ_0 − y_k)²`` (rad²).  The structural error is reported
+at the precision points and over the whole range (``range_samples`` inputs):
+against the given ``function`` if one was given, else against the targets
+joined piecewise linearly.
+
+:func:`freudenstein_fourbar` solves Freudenstein's equation exactly through
+three precision points (a check of the problem and a starting design).
+"""
+
+from __future__ import annotations
+
+import ast
+import math
+from collections.abc import Callable, Mapping
+from pathlib import Path
+from typing import Any, ClassVar
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ..kinematics.linkage import Crank, Ground, GroundPolar, Linkage, Rigid
+from .motion import wrap
+from .report import DesignReport, PointPair, constraint_rows
+from .task import DEFAULT_TRANSMISSION, LinkageTask, TaskContext, resolve_linkage
+
+__all__ = [
+    "FunctionProblem",
+    "chebyshev_points",
+    "freudenstein_fourbar",
+    "mapped_function",
+    "parse_function",
+    "scale_free_normalisation",
+]
+
+#: the functions and constants an expression ``y = f(x)`` may use.
+_FUNCS: dict[str, Callable[..., Any]] = {
+    "sin": np.sin, "cos": np.cos, "tan": np.tan, "exp": np.exp, "log": np.log,
+    "log10": np.log10, "sqrt": np.sqrt, "abs": np.abs, "arcsin": np.arcsin,
+    "arccos": np.arccos, "arctan": np.arctan, "sinh": np.sinh, "cosh": np.cosh,
+    "tanh": np.tanh,
+}
+_CONSTS = {"pi": math.pi, "e": math.e}
+_OPS = {ast.Add: np.add, ast.Sub: np.subtract, ast.Mult: np.multiply, ast.Div: np.divide,
+        ast.Pow: np.power}
+
+
+def parse_function(text: str) -> Callable[[NDArray[np.float64]], NDArray[np.float64]]:
+    """A function of ``x`` from an expression such as ``"log10(x)"`` or ``"x**2 + 1"``.
+
+    The expression is parsed, never executed: only numbers, ``x``, ``pi``, ``e``,
+    ``+ - * / **`` and the functions of :data:`_FUNCS` are accepted.
+
+    Raises
+    ------
+    ValueError
+        Naming what is not allowed.
+    """
+    if not isinstance(text, str) or not text.strip() or len(text) > 2000:
+        raise ValueError("function: an expression in x of at most 2000 characters, "
+                         f"got {text!r}")
+    try:
+        tree = ast.parse(text.strip(), mode="eval")
+    except SyntaxError as e:
+        raise ValueError(f"function {text!r}: cannot read it ({e.msg})") from None
+    allowed = ", ".join(sorted(_FUNCS))
+
+    def check(node: ast.AST) -> None:
+        if isinstance(node, ast.Expression):
+            check(node.body)
+        elif isinstance(node, ast.BinOp) and type(node.op) in _OPS:
+            check(node.left)
+            check(node.right)
+        elif isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.UAdd | ast.USub):
+            check(node.operand)
+        elif isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and \
+                node.func.id in _FUNCS and len(node.args) == 1 and not node.keywords:
+            check(node.args[0])
+        elif isinstance(node, ast.Name) and (node.id == "x" or node.id in _CONSTS):
+            pass
+        elif isinstance(node, ast.Constant) and isinstance(node.value, int | float) and \
+                not isinstance(node.value, bool):
+            pass
+        else:
+            raise ValueError(f"function {text!r}: {ast.dump(node)[:40]}… is not allowed; "
+                             f"allowed: numbers, x, pi, e, + - * / ** and {allowed}")
+
+    check(tree)
+
+    def ev(node: ast.AST, x: NDArray[np.float64]) -> Any:
+        if isinstance(node, ast.Expression):
+            return ev(node.body, x)
+        if isinstance(node, ast.BinOp):
+            return _OPS[type(node.op)](ev(node.left, x), ev(node.right, x))
+        if isinstance(node, ast.UnaryOp):
+            v = ev(node.operand, x)
+            return -v if isinstance(node.op, ast.USub) else v
+        if isinstance(node, ast.Call):
+            return _FUNCS[node.func.id](ev(node.args[0], x))  # type: ignore[attr-defined]
+        if isinstance(node, ast.Name):
+            return x if node.id == "x" else _CONSTS[node.id]
+        return float(node.value)  # type: ignore[attr-defined]
+
+    def f(x: NDArray[np.float64]) -> NDArray[np.float64]:
+        with np.errstate(all="ignore"):
+            return np.broadcast_to(np.asarray(ev(tree, np.asarray(x, dtype=float)),
+                                              dtype=float), np.shape(x)).copy()
+
+    return f
+
+
+def mapped_function(text: str, x_range: tuple[float, float], input_range: tuple[float, float],
+                    output_range: tuple[float, float], n: int = 5,
+                    spacing: str = "chebyshev") -> tuple[NDArray[np.float64], str]:
+    """Precision points and the input-angle expression of ``y = f(x)`` mapped onto angles.
+
+    ``x`` in ``x_range`` maps linearly onto the crank's ``input_range`` and
+    ``f(x)`` from ``f(x_lo)`` to ``f(x_hi)`` onto the output link's
+    ``output_range`` (radians): the classic function generator (Freudenstein &
+    Sandor; Norton, Design of Machinery, ch. 5).
+
+    Returns
+    -------
+    targets : ndarray (n, 2)
+        (input, output) angles of the precision points, ``spacing``
+        ``"chebyshev"`` (:func:`chebyshev_points`) or ``"even"``.
+    expression : str
+        The output angle as an expression of the input angle ``x`` (radians),
+        for the structural error over the range.
+    """
+    f = parse_function(text)
+    (x0, x1), (ta, tb), (pa, pb) = x_range, input_range, output_range
+    if not (math.isfinite(x0) and math.isfinite(x1) and x0 != x1 and ta != tb and pa != pb):
+        raise ValueError("function: the x range, input range and output range need two "
+                         "different finite ends each")
+    f0, f1 = (float(v) for v in f(np.array([x0, x1])))
+    if not (math.isfinite(f0) and math.isfinite(f1)) or f0 == f1:
+        raise ValueError(f"function {text!r}: f(x) must be finite and differ at the ends of "
+                         f"the x range, got f({x0:g}) = {f0:g}, f({x1:g}) = {f1:g}")
+    if spacing not in ("chebyshev", "even"):
+        raise ValueError(f"function: spacing must be 'chebyshev' or 'even', got {spacing!r}")
+    if isinstance(n, bool) or not isinstance(n, int) or not 3 <= n <= 50:
+        raise ValueError(f"function: points must be an integer in [3, 50], got {n!r}")
+    xs = chebyshev_points(x0, x1, n) if spacing == "chebyshev" else np.linspace(x0, x1, n)
+    sx = (x1 - x0) / (tb - ta)
+    k = (pb - pa) / (f1 - f0)
+    th = ta + (xs - x0) / sx
+    psi = pa + (f(xs) - f0) * k
+
+    class _Sub(ast.NodeTransformer):
+        def visit_Name(self, node: ast.Name) -> ast.AST:
+            if node.id == "x":
+                return ast.parse(f"({x0!r} + (x - {ta!r}) * {sx!r})", mode="eval").body
+            return node
+
+    inner = ast.unparse(_Sub().visit(ast.parse(text.strip(), mode="eval")))
+    expr = f"{pa!r} + (({inner}) - {f0!r}) * {k!r}"
+    return np.c_[th, psi], expr
+
+
+def chebyshev_points(lo: float, hi: float, n: int) -> NDArray[np.float64]:
+    """Chebyshev spacing of ``n`` precision points in ``[lo, hi]``.
+
+    ``x_k = (lo + hi)/2 − (hi − lo)/2 · cos((2k − 1)π/(2n))``, k = 1 … n: the
+    spacing that minimises the largest structural error of an interpolating
+    generator (Freudenstein & Sandor; Norton, Design of Machinery, §5.x).
+    """
+    k = np.arange(1, n + 1)
+    return 0.5 * (lo + hi) - 0.5 * (hi - lo) * np.cos((2 * k - 1) * math.pi / (2 * n))
+
+
+def freudenstein_fourbar(theta: ArrayLike, psi: ArrayLike, ground: float = 1.0
+                         ) -> dict[str, float]:
+    """The four-bar through three input/output pairs, by Freudenstein's equation.
+
+    With ground ``d``, crank ``a``, coupler ``b``, rocker ``c`` and both angles
+    measured from the ground line (``θ`` the crank's, ``ψ`` the rocker's):
+    ``K1·cos ψ − K2·cos θ + K3 = cos(θ − ψ)``, ``K1 = d/a``, ``K2 = d/c``,
+    ``K3 = (a² − b² + c² + d²)/(2ac)``: three linear equations in K1, K2, K3.
+
+    Returns
+    -------
+    dict
+        ``r1`` (ground), ``r2`` (crank), ``r3`` (coupler), ``r4`` (rocker), in the
+        library four-bar's names; NaN where the pairs admit no real four-bar.
+    """
+    th = np.asarray(theta, dtype=float).reshape(-1)
+    ps = np.asarray(psi, dtype=float).reshape(-1)
+    if th.size != 3 or ps.size != 3:
+        raise ValueError("freudenstein_fourbar: exactly three (theta, psi) pairs")
+    A = np.c_[np.cos(ps), -np.cos(th), np.ones(3)]
+    K1, K2, K3 = np.linalg.solve(A, np.cos(th - ps))
+    d = float(ground)
+    a, c = d / K1, d / K2
+    b2 = a * a + c * c + d * d - 2.0 * a * c * K3
+    b = math.sqrt(b2) if b2 > 0 else math.nan
+    return {"r1": d, "r2": float(a), "r3": b, "r4": float(c)}
+
+
+def scale_free_normalisation(linkage: Linkage) -> dict[str, float]:
+    """The variables a task on angles alone fixes: position, orientation, scale, and points.
+
+    Angles do not change when the whole linkage moves, turns or scales, nor
+    with a rigid point that no dyad is placed from.  Fixed: the crank pivot's
+    coordinates (at 0), the direction and length of a ground pivot placed from
+    the crank pivot in polar form (0 and 1: the ground link of an input
+    four-bar), and the coordinates of rigid points on which nothing depends.
+    """
+    cp = linkage.input.placement
+    out: dict[str, float] = {}
+    pivot = linkage.joint(cp.pivot).placement if isinstance(cp, Crank) else None
+    if isinstance(pivot, Ground):
+        for ref in (pivot.x, pivot.y):
+            if isinstance(ref, str):
+                out[ref] = 0.0
+    for j in linkage.joints:
+        p = j.placement
+        if isinstance(p, GroundPolar) and isinstance(cp, Crank) and p.origin == cp.pivot:
+            if isinstance(p.angle, str):
+                out.setdefault(p.angle, 0.0)
+            if isinstance(p.length, str):
+                out.setdefault(p.length, 1.0)
+            break
+    used = {d for j in linkage.joints for d in j.depends_on}
+    for j in linkage.joints:
+        p = j.placement
+        if isinstance(p, Rigid) and p.form in ("coords", "polar") and j.name not in used:
+            for ref in (p.a, p.b):
+                if isinstance(ref, str):
+                    out.setdefault(ref, 0.0 if p.form == "coords" else 1.0)
+    return {k: v for k, v in out.items() if not linkage.variable(k).fixed}
+
+
+class FunctionProblem(LinkageTask):
+    """Function generation with a one-input linkage (module docstring).
+
+    Parameters
+    ----------
+    targets : array_like
+        ``(N, 2)`` rows of ``[x, y]``: input and output angles (radians), N >= 3,
+        the inputs strictly increasing or decreasing within one turn.
+    linkage : str, path, mapping or Linkage
+        As for the path problem (default the four-bar).
+    output : str, optional
+        The output link (default: the link other than the ground at the input
+        four-bar's ground pivot, the four-bar's rocker).
+    function : str, optional
+        The expression ``y = f(x)`` the targets were taken from (see
+        :func:`parse_function`); the structural error over the range is then
+        measured against it.
+    range_samples : int
+        Inputs over the range for the structural error.
+    circuit, constraints, transmission, bounds, curve_samples, motion_samples
+        As for the path problem (timing is given by the inputs).
+    """
+
+    name: ClassVar[str] = "function"
+    min_targets: ClassVar[int] = 3
+
+    def __init__(
+        self,
+        targets: ArrayLike,
+        *,
+        linkage: str | Path | Mapping[str, Any] | Linkage = "fourbar",
+        output: str | None = None,
+        function: str | None = None,
+        range_samples: int = 181,
+        circuit: int | str = "free",
+        constraints: Mapping[str, bool] | None = None,
+        transmission: tuple[float, float] | list[float] = DEFAULT_TRANSMISSION,
+        bounds: Mapping[str, Any] | None = None,
+        curve_samples: int = 360,
+        motion_samples: int = 48,
+    ) -> None:
+        t = np.asarray(targets, dtype=float)
+        if t.ndim != 2 or t.shape[1] != 2 or t.shape[0] < self.min_targets:
+            raise ValueError(f"function: targets must be at least {self.min_targets} rows of "
+                             f"[input, output] angles, got shape {t.shape}")
+        if not np.all(np.isfinite(t)):
+            raise ValueError("function: targets must be finite numbers")
+        dx = np.diff(t[:, 0])
+        if not (np.all(dx > 0) or np.all(dx < 0)):
+            raise ValueError("function: the input angles must strictly increase or decrease")
+        if abs(t[-1, 0] - t[0, 0]) >= 2 * math.pi:
+            raise ValueError("function: the input angles span a full turn or more")
+        if isinstance(range_samples, bool) or not isinstance(range_samples, int) or \
+                not 8 <= range_samples <= 100_000:
+            raise ValueError(f"function: range_samples must be an integer in [8, 100000], "
+                             f"got {range_samples!r}")
+        self.function = function
+        self._f = parse_function(function) if function is not None else None
+        self.range_samples = range_samples
+        self.length_unit = "m"
+        self._rows = t
+        self.inputs, self.outputs = t[:, 0].copy(), t[:, 1].copy()
+        self.closed, self.dropped_last, self.n_points = False, False, int(t.shape[0])
+        base = resolve_linkage(linkage)
+        self._setup_task(
+            fixed=scale_free_normalisation(base),
+            n_rows=t.shape[0], scale_points=[[0.0, 0.0], [1.0 / math.sqrt(2)] * 2],
+            linkage=linkage, tracked=None, timing={"start": None, "increments": list(dx)},
+            circuit=circuit, direction="either", crank_variables="increments",
+            constraints=constraints, transmission=transmission, bounds=bounds,
+            curve_samples=curve_samples, motion_samples=motion_samples,
+            extra_variables=(("psi0", -2 * math.pi, 2 * math.pi),))
+        if output is None:
+            if not self._loops:
+                raise ValueError("function: name the output link (output = ...): the linkage "
+                                 "has no input four-bar whose rocker would be the default")
+            lp = self._loops[0]
+            output = next((n for n, m in self.program.links.items()
+                           if n != "ground" and lp.ground in m and lp.joint in m), None)
+        if output not in self.program.links or output == "ground":
+            raise ValueError(f"function: output link {output!r} is not a moving link "
+                             f"(links: {', '.join(self.program.links)})")
+        self.output = output
+        self._psi = self.variables.index("psi0")
+
+    def initial_designs(self) -> NDArray[np.float64] | None:
+        """Exact four-bars through triples of the precision points (Freudenstein), as starts.
+
+        For an output that is the rocker of the input four-bar loop: each triple
+        (first, middle, last and, for more points, up to 12 triples) solved by
+        :func:`freudenstein_fourbar`, on both circuits, the other variables at
+        their defaults; only real solutions within the bounds.  None otherwise.
+        """
+        if not self._loops:
+            return None
+        lp = self._loops[0]
+        if lp.ground not in self.program.links[self.output] or \
+                lp.joint not in self.program.links[self.output]:
+            return None
+        names = {"r2": lp.r2, "r3": lp.l_bc, "r4": lp.l_dc}
+        if not all(isinstance(v, str) and v in self.variables for v in names.values()):
+            return None
+        if lp.r1 is None or not (isinstance(lp.r1, str) and self.program.variable(lp.r1).value
+                                 == 1.0):
+            return None  # the ground link is not the normalised one
+        import itertools
+
+        n = self.n_points
+        triples = list(itertools.combinations(range(n), 3))
+        triples.sort(key=lambda t: -(t[2] - t[0]) - 0.01 * min(t[1] - t[0], t[2] - t[1]))
+        base = np.clip(np.array([self.program.variable(v).default or 0.0
+                                 if v in self.program.columns else 0.0
+                                 for v in self.variables]), self.lower, self.upper)
+        out = []
+        for t in triples[:12]:
+            sol = freudenstein_fourbar(self.inputs[list(t)], self.outputs[list(t)], ground=1.0)
+            if not all(np.isfinite(v) and v > 0 for v in sol.values()):
+                continue
+            for sign in (1.0, -1.0):
+                x = base.copy()
+                for key, var in names.items():
+                    x[self.variables.index(var)] = sol[key]
+                x[self._psi] = 0.0
+                x[self.variables.index("theta2_start")] = self.inputs[0]
+                for v in self.program.variables:
+                    if v.kind == "sign" and v.name in self.variables:
+                        x[self.variables.index(v.name)] = sign
+                if np.all((x >= self.lower) & (x <= self.upper)):
+                    out.append(x)
+        return np.array(out) if out else None
+
+    def settings(self) -> dict[str, Any]:
+        """JSON-able settings that rebuild this problem."""
+        s = self.task_settings()
+        for k in ("tracked", "closed", "timing", "direction", "crank_variables",
+                  "length_unit"):
+            s.pop(k, None)
+        return {"targets": self._rows.tolist(), "output": self.output,
+                "function": self.function, "range_samples": self.range_samples, **s}
+
+    def _errors(self, X: NDArray[np.float64], motion: Any, y: NDArray[np.float64]
+                ) -> NDArray[np.float64]:
+        return wrap(motion.link_angle(self.output) - X[:, self._psi, None] - y[None, :])
+
+    def _objective(self, ctx: TaskContext) -> NDArray[np.float64]:
+        e = self._errors(ctx.X, ctx.motion, self.outputs)
+        return (e * e).sum(axis=1)
+
+    def report(self, x: ArrayLike) -> DesignReport:
+        """Metrics (RMS and max error at the points and over the range), curves, poses."""
+        x = np.asarray(x, dtype=float).reshape(-1)
+        X = x[None, :]
+        ctx = TaskContext(self, X)
+        ev = self.evaluate(X)
+        e = self._errors(X, ctx.motion, self.outputs)[0]
+        # over the whole range: the crank from the first to the last input
+        xs = np.linspace(self.inputs[0], self.inputs[-1], self.range_samples)
+        q = ctx.th[0, 0] + (xs - self.inputs[0])
+        m = self.motion(X, q[None, :])
+        ref = self._f(xs) if self._f is not None else np.interp(
+            xs, *(np.sort(self.inputs), self.outputs[np.argsort(self.inputs)]))
+        er = self._errors(X, m, ref)[0]
+        ok = bool(np.all(np.isfinite(e)))
+        okr = bool(np.all(np.isfinite(er)))
+        deg = math.degrees
+        metrics: dict[str, float | None] = {
+            "objective": float(ev.f[0]),
+            "rms_error_deg": deg(float(np.sqrt(np.mean(e * e)))) if ok else math.inf,
+            "max_error_deg": deg(float(np.max(np.abs(e)))) if ok else math.inf,
+            "structural_error_max_deg": deg(float(np.max(np.abs(er)))) if okr else math.inf,
+            "structural_error_rms_deg": deg(float(np.sqrt(np.mean(er * er)))) if okr
+            else math.inf,
+        }
+        units = {"objective": "rad²", **{k: "deg" for k in metrics if k != "objective"}}
+        psi = ctx.motion.link_angle(self.output)[0] - x[self._psi]
+        points = [PointPair.make(k + 1, (deg(self.inputs[k]), deg(self.outputs[k])),
+                                 (deg(self.inputs[k]), deg(float(psi[k])))
+                                 if np.isfinite(psi[k]) else None)
+                  for k in range(self.n_points)]
+        gen = m.link_angle(self.output)[0] - x[self._psi]
+        curves = {"output": [(deg(a), deg(b)) for a, b in zip(xs, gen, strict=True)
+                             if np.isfinite(b)],
+                  "function": [(deg(a), deg(b)) for a, b in zip(xs, ref, strict=True)
+                               if np.isfinite(b)]}
+        picks = {"first": 0, "middle": self.n_points // 2, "last": self.n_points - 1}
+        poses = {nm: self._pose(ctx.motion, k, f"precision point {k + 1}",
+                                float(ctx.th[0, k])) for nm, k in picks.items()}
+        details = {"function": {
+            "linkage": self.linkage.name, "output": self.output,
+            "expression": self.function,
+            "inputs_deg": [deg(v) for v in self.inputs],
+            "outputs_deg": [deg(v) for v in self.outputs],
+            "generated_deg": [None if not np.isfinite(v) else deg(float(v)) for v in psi],
+            "crank_start_deg": deg(float(ctx.th[0, 0])),
+            "note": "points and curves are (input, output) angles in degrees",
+        }}
+        return DesignReport(metrics=metrics, headline="max_error_deg", metric_units=units,
+                            points=points, curves=curves, poses=poses,
+                            constraints=constraint_rows(self.constraints, ev.g[0]),
+                            details=details)
