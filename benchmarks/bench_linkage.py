@@ -6,25 +6,31 @@ Designs per second at 20 positions each (best of several repeats), batch 20 and
 * the library ``fourbar`` (joints + coupler point P) against
   ``fourbar_pose`` + ``coupler_point``;
 * ``watt1_knee`` (every joint) against ``watt1_pose``;
-* ``eightbar_leg`` (every joint, foot E) against ``eightbar_core``;
+* ``eightbar_leg`` (every joint, foot E) against ``eightbar_core``, the leg's
+  hand-written kernel of commit 096072e, which the program has replaced: give
+  its source tree with ``--baseline`` (``git worktree add /tmp/base 096072e``,
+  then ``--baseline /tmp/base/src``); it is timed in a subprocess on the same
+  designs;
 * ``stephenson3`` alone (no hand-written peer).
 
 Each side computes what a problem needs from one evaluation: joint positions and
 radicands (the program computes no velocity or angle unless asked).
 
-Run by hand:  python benchmarks/bench_linkage.py [--repeat N]
+Run by hand:  python benchmarks/bench_linkage.py [--repeat N] [--baseline SRC]
 """
 
 from __future__ import annotations
 
 import argparse
+import os
+import subprocess
+import sys
 import time
 from collections.abc import Callable
 
 import numpy as np
 
 from mechsynth.kinematics.fourbar import coupler_point, fourbar_pose
-from mechsynth.kinematics.legs import eightbar_core
 from mechsynth.kinematics.library import load_linkage
 from mechsynth.kinematics.watt1 import Watt1Links, watt1_pose
 
@@ -86,24 +92,45 @@ def bench_knee(batch: int, repeat: int) -> tuple[float, float]:
     return _rate(hand, batch, repeat), _rate(generic, batch, repeat)
 
 
-def bench_leg(batch: int, repeat: int) -> tuple[float, float]:
+_LEG_BASELINE = """
+import sys, time, numpy as np
+from mechsynth.kinematics.legs import eightbar_core
+X = np.load(sys.argv[1]); q = np.load(sys.argv[2]); repeat = int(sys.argv[3])
+L = np.ascontiguousarray(X[:, :14]); t1 = X[:, 14].copy(); t5 = X[:, 15].copy()
+batch = X.shape[0]; number = max(1, 20000 // batch); best = np.inf
+for _ in range(repeat):
+    t0 = time.perf_counter()
+    for _ in range(number):
+        with np.errstate(invalid="ignore", divide="ignore"):
+            eightbar_core(L, t1, t5, q)
+    best = min(best, (time.perf_counter() - t0) / number)
+print(batch / best)
+"""
+
+
+def bench_leg(batch: int, repeat: int, baseline: str | None) -> tuple[float | None, float]:
+    import tempfile
+
     prog = load_linkage("eightbar_leg").compile()
     rng = np.random.default_rng(2)
     X = _population(prog, batch, rng, spread=0.005)
     q = rng.uniform(0, 2 * np.pi, (batch, POSITIONS))
-    L = np.ascontiguousarray(X[:, :14])
-    t1 = X[:, 14].copy()
-    t5 = X[:, 15].copy()
-
-    def hand() -> None:
-        with np.errstate(invalid="ignore", divide="ignore"):
-            eightbar_core(L, t1, t5, q)
 
     def generic() -> None:
         m = prog(X, q)
         m.x["E"]
 
-    return _rate(hand, batch, repeat), _rate(generic, batch, repeat)
+    hand = None
+    if baseline:
+        with tempfile.TemporaryDirectory() as d:
+            np.save(os.path.join(d, "X.npy"), X[:, :16])
+            np.save(os.path.join(d, "q.npy"), q)
+            env = {**os.environ, "PYTHONPATH": baseline}
+            out = subprocess.run([sys.executable, "-c", _LEG_BASELINE, os.path.join(d, "X.npy"),
+                                  os.path.join(d, "q.npy"), str(repeat)], env=env,
+                                 capture_output=True, text=True, check=True)
+            hand = float(out.stdout.strip())
+    return hand, _rate(generic, batch, repeat)
 
 
 def bench_stephenson3(batch: int, repeat: int) -> float:
@@ -122,14 +149,21 @@ def bench_stephenson3(batch: int, repeat: int) -> float:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=7)
+    ap.add_argument("--baseline", metavar="SRC",
+                    help="source tree of commit 096072e, for the leg's hand-written kernel")
     args = ap.parse_args()
     print(f"designs/s at {POSITIONS} positions (best of {args.repeat}); ratio = generic / hand")
     print(f"{'linkage':<14} {'batch':>6} {'hand-written':>14} {'generic':>14} {'ratio':>7}")
-    for name, fn in (("fourbar", bench_fourbar), ("watt1_knee", bench_knee),
-                     ("eightbar_leg", bench_leg)):
+    for name, fn in (("fourbar", bench_fourbar), ("watt1_knee", bench_knee)):
         for batch in (20, 1000):
             h, g = fn(batch, args.repeat)
             print(f"{name:<14} {batch:>6} {h:>14,.0f} {g:>14,.0f} {g / h:>7.2f}")
+    for batch in (20, 1000):
+        hl, g = bench_leg(batch, args.repeat, args.baseline)
+        if hl is None:
+            print(f"{'eightbar_leg':<14} {batch:>6} {'(--baseline)':>14} {g:>14,.0f} {'-':>7}")
+        else:
+            print(f"{'eightbar_leg':<14} {batch:>6} {hl:>14,.0f} {g:>14,.0f} {g / hl:>7.2f}")
     for batch in (20, 1000):
         g = bench_stephenson3(batch, args.repeat)
         print(f"{'stephenson3':<14} {batch:>6} {'-':>14} {g:>14,.0f} {'-':>7}")

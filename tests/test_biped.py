@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from mechsynth.evaluation import Evaluation
-from mechsynth.kinematics.legs import BranchSigns, eightbar_pose
+from mechsynth.kinematics.legs import BranchSigns
 from mechsynth.problems import get_problem
 from mechsynth.problems.biped import (
     BipedProblem,
@@ -19,6 +19,8 @@ from mechsynth.problems.biped import (
     verify_published,
 )
 from mechsynth.problems.biped_data import TABLE4_J_BEST, TABLE5, TABLE6
+from mechsynth.problems.report import DesignReport
+from test_biped_paper import paper_pose
 
 REPRODUCING = (2, 4, 5, 6, 7, 8, 9, 10)
 
@@ -159,10 +161,11 @@ def test_constraint_catalogue(problem):
 
 
 def _reference_g(problem: BipedProblem, x: np.ndarray) -> np.ndarray:
-    """The constraint vector recomputed independently from the full pose."""
+    """The constraint vector recomputed independently: from the paper's equations
+    written out literally (``tests/test_biped_paper.py``), not from the program."""
     L = x[:14]
     l1, l2, l3, l4, l5, l6, l7, l8 = L[:8]
-    pose = eightbar_pose(L, x[14], x[15], x[17:], problem.branch_signs)
+    pose = paper_pose(L, x[14], x[15], x[17:], problem.branch_signs)
     g = []
     g += [l2 + l1 - l3 - l4, l2 + l4 - l1 - l3, l2 + l3 - l1 - l4,
           l6 + l5 - l7 - l8, l6 + l8 - l5 - l7, l6 + l7 - l5 - l8]
@@ -176,15 +179,20 @@ def _reference_g(problem: BipedProblem, x: np.ndarray) -> np.ndarray:
     per = 1e-12
     for sides in ((L[3], L[8], L[9]), (L[11], L[12], L[13])):
         g.append(max(sides) - (sum(sides) - max(sides)) - per * sum(sides))
-    sA = pose.angle_sum_A.item() - math.pi
-    sB = pose.angle_sum_B.item() - math.pi
+    def angle(a, b, c):
+        cos = (a * a + b * b - c * c) / (2 * a * b)
+        return math.acos(min(1.0, max(-1.0, cos))) if abs(cos) <= 1 + 1e-12 else math.nan
+
+    sA = angle(L[3], L[8], L[9]) + angle(L[9], L[8], L[3]) + angle(L[9], L[3], L[8]) - math.pi
+    sB = (angle(L[11], L[12], L[13]) + angle(L[11], L[13], L[12])
+          + angle(L[13], L[12], L[11]) - math.pi)
     g += [-sA - 1e-10, -sB - 1e-10, sA - 1e-10, sB - 1e-10]
-    for r in pose.radicands.values():
-        g += list(-r)
+    for k in ("theta3", "theta4", "theta7", "theta8", "theta11", "theta12"):
+        g += list(-pose["rad_" + k])
     st = [19, *range(12)]
-    mu5 = pose.mu5[st]
+    mu5 = pose["mu5"][st]
     g += list(mu5 - 3 * math.pi / 4) + list(math.pi / 4 - mu5)
-    for P in (pose.P4, pose.P8, pose.P11):
+    for P in (pose["P4"], pose["P8"], pose["P11"]):
         g += list(-0.25 - P.imag)
     return np.array(g)
 
@@ -289,32 +297,94 @@ def test_settings_round_trip_and_other_trajectories():
         verify_published(q)
 
 
-# ------------------------------------------------------------------- describe
-def test_describe_is_json_and_complete(problem):
+# ------------------------------------------------------------------- report
+def test_report_is_typed_json_and_complete(problem):
     x = table6_design(6)
-    d = problem.describe(x)
+    rep = problem.report(x)
+    assert isinstance(rep, DesignReport)
+    assert rep.headline == "J" and rep.headline_unit == "m^2"
+    assert rep.metrics["J"] == pytest.approx(float(problem.evaluate(x).f[0]), rel=1e-14)
+    assert set(rep.metrics) >= {"J", "d_mean", "d_std", "d_max"}
+    assert rep.metric_units["d_mean"] == "m"
+    assert [p.index for p in rep.points] == list(range(1, 21))
+    assert list(rep.curves) == ["foot_path"] and len(rep.curves["foot_path"]) == 361
+    assert set(rep.poses) == {"stance", "swing"}
+    for pose in rep.poses.values():
+        assert set(pose.joints) == {"O", "O4", "O8", "P2", "P6", "P4", "P8", "Q", "P11", "E"}
+        assert pose.links["ground"] == ("O", "O4", "O8") and pose.ground == ("O", "O4", "O8")
+        assert pose.links["ternaryA"] == ("O4", "P4", "Q")
+        assert pose.links["ternaryB"] == ("P8", "P11", "E")
+        assert len(pose.links) == 8 and pose.tracked == ("E",)
+        # 4 bars (couplers, rocker 2, link 11) and 4 three-joint links drawn as rings
+        assert len(pose.segments()) == 4 + 4 * 3
+    d = problem.describe(x)  # the base class's: report(x).to_dict()
     json.dumps(d, allow_nan=False)
-    assert set(d) >= {"metrics", "points", "curves", "poses", "constraints", "within_bounds"}
-    assert d["metrics"]["J"] == pytest.approx(float(problem.evaluate(x).f[0]))
-    assert set(d["metrics"]) >= {"J", "d_mean", "d_std", "d_max"}
-    assert len(d["points"]["targets"]) == 20 and len(d["points"]["generated"]) == 20
     assert d["within_bounds"] is True and d["out_of_bounds"] == []
-    assert list(d["curves"]) == ["foot_path"] and len(d["curves"]["foot_path"]) == 361
-    assert set(d["poses"]) == {"stance", "swing"}
-    for pose in d["poses"].values():
-        assert set(pose["joints"]) == {"O", "O4", "O8", "P2", "P6", "P4", "P8", "Q", "P11", "E"}
-        assert ["P8", "P11", "E"] in pose["ternary"] and ["O4", "P4", "Q"] in pose["ternary"]
-        assert len(pose["links"]) == 14
     assert len(d["constraints"]) == len(problem.constraints)
-    # Foot on the generated points equals the pose's foot.
+    assert DesignReport.from_dict(d).metrics == rep.metrics
+    # Foot on the generated points equals the pose's foot, paired by index.
     pose = problem.pose(x)
     np.testing.assert_allclose(np.array(d["points"]["generated"]),
                                np.c_[pose.E.real, pose.E.imag], atol=1e-15)
+    assert [p["k"] for p in d["foot_positions"]] == list(range(1, 21))
     # Out of the paper's bounds: flagged, still evaluated.
     y = x.copy()
     y[0] = 0.25
     d2 = problem.describe(y)
     assert d2["within_bounds"] is False and d2["out_of_bounds"] == ["l1"]
+    assert any("l1" in n for n in d2["notes"])
+
+
+@pytest.mark.parametrize("cranks", ["variables", "solved"])
+def test_evaluate_and_report_agree(cranks):
+    """Every constraint value in the report is the g column of evaluate, by name."""
+    p = BipedProblem(cranks=cranks)
+    rng = np.random.default_rng(4)
+    designs = [table6_design(c)[: p.dim] for c in (2, 7, 9)]
+    designs.append(table6_design(7, l8_as_printed=True)[: p.dim])  # imaginary
+    designs.append(table6_design(5)[: p.dim] + rng.normal(0, 2e-3, p.dim))
+    for x in designs:
+        ev = p.evaluate(x)
+        rep = p.report(x)
+        assert [c.name for c in rep.constraints] == list(p.constraint_names)
+        for c, col, g in zip(rep.constraints, p.constraints, ev.g[0], strict=True):
+            assert (c.kind, c.source, c.unit, c.description) == (
+                col.kind, col.equation, col.unit, col.description)
+            if np.isfinite(g):
+                assert c.value == float(g) and c.met == (g <= 0.0)
+            else:
+                assert c.value is None and c.met is False
+        assert rep.details["n_violated"] == int(ev.n_violated[0])
+        assert rep.details["status"] == ("imaginary" if ev.is_imaginary[0] else
+                                         "feasible" if ev.feasible[0] else "infeasible")
+        f = float(ev.f[0])
+        assert rep.metrics["J"] == (pytest.approx(f, rel=1e-12) if np.isfinite(f) else None)
+
+
+def test_report_pairs_points_by_index_when_a_position_does_not_assemble(problem):
+    x = table6_design(7, l8_as_printed=True)  # the five-bar fails at 7 of 20 positions
+    rep = problem.report(x)
+    gen = rep.generated
+    assert len(gen) == 20 and sum(g is None for g in gen) == 7
+    E = problem.pose(x).E
+    for k, g in enumerate(gen):
+        if g is None:
+            assert not np.isfinite(E[k])
+        else:
+            assert g == pytest.approx((E[k].real, E[k].imag), abs=1e-15)
+            assert rep.points[k].distance == pytest.approx(abs(E[k] - problem.targets(x[16])[k]))
+
+
+def test_constraints_are_declared_once():
+    p = BipedProblem()
+    cs = p.constraint_set
+    assert p.constraints == cs.columns
+    assert len(cs.declared) == 27  # 16 single columns, 11 families
+    for d in cs.declared:
+        assert d.source and d.unit and d.description and callable(d.compute)
+    assert {c.unit for c in p.constraints} == {"m", "rad", "m^4"}
+    kinds = {c.name: c.unit for c in p.constraints}
+    assert kinds["radicand_theta4[3]"] == "m^4" and kinds["mu5_max[20]"] == "rad"
 
 
 def test_describe_splits_the_foot_path_at_gaps(problem):

@@ -76,8 +76,7 @@ def test_solved_cranks_do_at_least_as_well_as_the_published_ones(paper, solved, 
     d_pub, d_sol = per_point(x), per_point(xs)
     assert np.all(np.isfinite(d_sol))
     # where the published angle meets its position's constraints it is a candidate
-    state = paper._position_state(x[None, :17], x[None, 17:])
-    viol = state[2][0] + np.where(np.isin(np.arange(20), paper._stance_idx), state[3][0], 0.0)
+    viol = paper.crank_state(x[None, :17], x[None, 17:])[2][0]
     ok = viol == 0.0
     assert ok.sum() >= 15
     assert np.all(d_sol[ok] <= d_pub[ok] + 2e-5)  # the edge bisection resolves ~1e-5 m
@@ -89,17 +88,20 @@ def _scan(paper: BipedProblem, X: np.ndarray, T: np.ndarray) -> tuple[np.ndarray
     """Per (design, point): distance at the solved angle (inf if infeasible) and the
     least feasible distance of a 0.05° scan of the crank turn (inf if none)."""
     dense = np.linspace(0.0, 2 * np.pi, 7200, endpoint=False)
-    stance = np.isin(np.arange(20), paper._stance_idx)
+    stance = np.isin(np.arange(1, 21), paper.stance_k)
+    assert stance.sum() == 13 and stance[19] and not stance[12]
     tx = paper._target_x + X[:, 16:17]
     ty = paper._target_y
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        ex, ey, v, vs = paper._position_state(X, np.broadcast_to(dense, (len(X), dense.size)))
+        lm = paper.leg(X[:, :16], dense)
+        pen = paper.crank_penalty(lm)  # (all positions, stance positions) x (k, 7200)
+        ex, ey = lm.x["E"], lm.y["E"]
         d2 = (ex[:, None] - tx[..., None]) ** 2 + (ey[:, None] - ty[None, :, None]) ** 2
-        viol = v[:, None] + np.where(stance[None, :, None], vs[:, None], 0.0)
+        viol = np.where(stance[None, :, None], pen[1][:, None, :], pen[0][:, None, :])
         best = np.sqrt(np.where(viol == 0.0, d2, np.inf).min(axis=2))
-        ex, ey, v, vs = paper._position_state(X, T)
+        ex, ey, viol = paper.crank_state(X, T)
         got = np.sqrt((ex - tx) ** 2 + (ey - ty) ** 2)
-        got = np.where(v + np.where(stance, vs, 0.0) == 0.0, got, np.inf)
+        got = np.where(viol == 0.0, got, np.inf)
     return got, best
 
 
@@ -132,6 +134,7 @@ def test_bad_dimensions_are_flagged_not_raised(solved):
 def test_describe_reports_the_full_design(solved):
     x = table6_design(6)[:17]
     d = solved.describe(x)
+    assert d["full_design"] == solved.report(x).details["full_design"]
     json.dumps(d, allow_nan=False)
     assert d["cranks"] == "solved" and len(d["design"]) == 17
     assert len(d["full_design"]) == 37

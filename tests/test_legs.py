@@ -1,4 +1,4 @@
-"""The eight-bar biped leg kinematics of seed 002 (full pose and lean path)."""
+"""The eight-bar biped leg of seed 002 on the compiled description (legs.py)."""
 
 from __future__ import annotations
 
@@ -9,12 +9,17 @@ from hypothesis import strategies as st
 
 from mechsynth.kinematics.fourbar import fourbar_pose
 from mechsynth.kinematics.legs import (
+    LEG_COLUMNS,
     PAPER_SIGNS,
     TRIANGLE_TOL,
     BranchSigns,
+    LegProgram,
     clipped_cosine,
-    eightbar_core,
     eightbar_pose,
+    half_angle_denominators,
+    leg_linkage,
+    mirror,
+    raw_angle,
 )
 from mechsynth.kinematics.loops import solve_trig
 from mechsynth.problems.biped import table6_design
@@ -27,13 +32,12 @@ def _parts(x):
     return x[..., :14], x[..., 14], x[..., 15], x[..., 17:]
 
 
-def _core(X, theta2=None, signs=PAPER_SIGNS):
+def _leg(X, theta2=None, signs=PAPER_SIGNS):
     X = np.atleast_2d(X)
-    L, t1, t5, t2 = _parts(X)
-    if theta2 is not None:
-        t2 = np.broadcast_to(theta2, (X.shape[0], np.shape(theta2)[-1])).copy()
+    t2 = X[:, 17:] if theta2 is None else np.broadcast_to(theta2,
+                                                          (X.shape[0], np.shape(theta2)[-1]))
     with np.errstate(invalid="ignore", divide="ignore"):
-        return eightbar_core(L, t1, t5, t2, signs)
+        return LegProgram(signs)(X[:, :16], t2)
 
 
 # ---------------------------------------------------------------- branch signs
@@ -146,97 +150,96 @@ def test_foot_moves_rigidly_with_the_frame(case, phi, tx, ty):
     # Relative angles are frame-invariant (raw values may differ by 2π).
     d = np.exp(1j * (moved.mu5 - base.mu5))[ok]
     assert np.max(np.abs(d - 1)) < 1e-9
-    # The lean path is rotation-equivariant too (its pivot is O = 0).
+    # The leg's own motion is rotation-equivariant too (its pivot is O = 0).
     X = np.concatenate([L, [t1, t5, 0.0], t2])
     Xr = np.concatenate([L, [t1 + phi, t5 + phi, 0.0], t2 + phi])
-    e0 = _core(X).E[0]
-    e1 = _core(Xr).E[0]
+    e0 = _leg(X).point("E")[0]
+    e1 = _leg(Xr).point("E")[0]
     assert np.max(np.abs((e1 - rot * e0)[ok])) < 1e-12
 
 
-# ------------------------------------------------- lean path == full path
-def _compare(X, signs=PAPER_SIGNS):
-    X = np.atleast_2d(X)
-    core = _core(X, signs=signs)
-    for i, x in enumerate(X):
-        L, t1, t5, t2 = _parts(x)
-        pose = eightbar_pose(L, t1, t5, t2, signs)
-        # Compare away from the assembly boundary (rounding may flip a zero radicand).
-        rads = np.stack(list(pose.radicands.values()))
-        clear = np.all(np.abs(rads) > 1e-12, axis=0)
-        # The raw half-angle root (eq. 11) is 0/0 where the companion root is θ = π
-        # (C = A): there the full pose loses precision (its loop does not close) while
-        # the lean path's circle intersection does not; compare only where the full
-        # pose is exact, and check the lean four-bar geometry everywhere it assembles.
-        with np.errstate(invalid="ignore"):
-            closes = np.stack(pose.closure()) < 1e-9  # False for NaN
-            real = np.stack([rads[0:2].min(0) > 0, rads[2:4].min(0) > 0, rads[4:6].min(0) > 0])
-        exact = ~np.any(real & ~closes, axis=0)
-        P2 = L[1] * np.exp(1j * t2)
-        four_ok = np.all(rads[:2] > 1e-12, axis=0)
-        assert np.all(np.abs(np.abs(core.P4[i] - P2) - L[2])[four_ok] < 1e-9)
-        assert np.all(np.abs(np.abs(core.P4[i] - pose.O4) - L[3])[four_ok] < 1e-9)
-        clear &= exact
-        # A near-flat ternary link makes e^{−j·a} ill-conditioned (δa ~ ε/sin a): widen.
-        sines = np.sin(np.concatenate([pose.a1, pose.a5]))
-        sin_min = float(np.nanmin(sines)) if np.isfinite(sines).any() else 1.0
-        tol = 1e-12 + 1e-15 / max(sin_min, 1e-8)
-        for nm in ("P4", "P8", "Q", "P11", "E"):
-            a = getattr(core, nm)[i][clear]
-            b = getattr(pose, nm)[clear]
-            np.testing.assert_array_equal(np.isfinite(a), np.isfinite(b), err_msg=nm)
-            fin = np.isfinite(b)
-            assert np.all(np.abs(a[fin] - b[fin]) < tol), nm
-        for nm in ("theta11", "theta12"):
-            a = getattr(core, nm)[i][clear]
-            b = getattr(pose, nm)[clear]
-            fin = np.isfinite(b)
-            np.testing.assert_array_equal(np.isfinite(a), fin, err_msg=nm)
-            assert np.all(np.abs(a[fin] - b[fin]) < 1e-9 + 1e3 * tol), nm  # raw, same branch
-        np.testing.assert_allclose(core.radicands[i][:4], rads[:4], rtol=1e-9, atol=1e-15)
-        np.testing.assert_allclose(
-            core.radicands[i][4:, clear], rads[4:, clear], rtol=1e-9, atol=1e-15 + tol
-        )
-        cos_a = np.cos(np.array([[pose.a2, pose.a3, pose.a1], [pose.a6, pose.a5, pose.a4]]))
-        np.testing.assert_allclose(core.cos_opp[i], cos_a.reshape(2, 3), atol=1e-12)
+# ------------------------------------------------------- the leg program
+def test_the_leg_is_the_library_description_with_the_paper_circuits():
+    leg = LegProgram()
+    assert leg.columns == LEG_COLUMNS == leg.program.columns
+    lk = leg_linkage(PAPER_SIGNS)
+    assert [lk.variable(k).value for k in ("sigma4", "sigma8", "sigma12")] == [1, 1, 1]
+    mirrored = leg_linkage(BranchSigns(s3=-1, s4=1, s7=-1, s8=1, s11=-1, s12=1))
+    assert [mirrored.variable(k).value for k in ("sigma4", "sigma8", "sigma12")] == [-1] * 3
+    assert leg_linkage(PAPER_SIGNS) is leg_linkage(BranchSigns())  # cached
+    # the default signs give the library program's own joints, bit for bit
+    from mechsynth.kinematics.library import load_linkage
+
+    x = table6_design(4)
+    lib = load_linkage("eightbar_leg").compile()(x[:16], x[17:])
+    m = leg(x[:16], x[17:])
+    for k in lib.x:
+        assert np.array_equal(lib.x[k], m.x[k], equal_nan=True), k
 
 
-def test_lean_path_matches_full_pose_on_published_designs():
-    _compare(np.stack([table6_design(c) for c in CASES]))
-
-
-@settings(max_examples=100, deadline=None)
-@given(designs())
-def test_lean_path_matches_full_pose_on_random_designs(design):
-    L, t1, t5, t2 = design
-    _compare(np.concatenate([L, [t1, t5, 0.0], t2]))
-
-
-@pytest.mark.parametrize(
-    "signs",
-    [
-        BranchSigns(s3=-1, s4=1, s7=-1, s8=1, s11=-1, s12=1),  # all mirrored
-        BranchSigns(s7=-1),  # θ7 inconsistent with θ8: E uses θ7's own root
-        BranchSigns(s3=-1, s11=-1),
-        BranchSigns(s4=1, s3=-1),  # four-bars on different circuits
-    ],
-)
-def test_lean_path_matches_full_pose_for_other_branches(signs):
-    rng = np.random.default_rng(7)
+def test_bound_designs_give_the_same_motion():
+    rng = np.random.default_rng(3)
     X = np.stack([table6_design(c) for c in CASES])
+    X[:, :14] *= rng.uniform(0.98, 1.02, (len(CASES), 14))
+    leg = LegProgram()
+    bound = leg.bind(X[:, :16])
+    for T in (X[:, 17:], rng.uniform(0, 2 * np.pi, (len(CASES), 7)), np.linspace(0, 6, 5)):
+        a, b = bound(T), leg(X[:, :16], T)
+        for k in ("P4", "P8", "Q", "P11", "E"):
+            assert np.array_equal(a.x[k], b.x[k], equal_nan=True), k
+        assert np.array_equal(a.mu5_offset(), b.mu5_offset(), equal_nan=True)
+
+
+def test_raw_angle_is_the_printed_half_angle_root():
+    """2·atan2(−B + s·√(A² + B² − C²), C − A) (eqs. 11, 16, 25, 29) from a direction and
+    the sign of C − A: the same raw value in (−2π, 2π], not only modulo 2π."""
+    rng = np.random.default_rng(11)
+    A, B, C = rng.normal(size=(3, 4000))
+    for s in (1, -1):
+        t, rad = solve_trig(A, B, C, s)
+        ok = rad > 1e-6
+        got = raw_angle(np.cos(t), np.sin(t), C - A)
+        np.testing.assert_allclose(got[ok], t[ok], rtol=0, atol=1e-12)
+        assert np.all((got[ok] > -2 * np.pi) & (got[ok] <= 2 * np.pi))
+        assert (np.abs(t[ok]) > np.pi).any() and (np.abs(t[ok]) < np.pi).any()
+    assert np.isnan(raw_angle(np.nan, 1.0, -1.0))
+
+
+def test_half_angle_denominators_are_the_papers_coefficients():
+    rng = np.random.default_rng(2)
+    dx, dy = rng.normal(size=(2, 50))
+    c, r = 0.13, 0.11
+    dd = dx * dx + dy * dy
+    xr, xc = half_angle_denominators((dx, dy), c, r)
+    np.testing.assert_allclose(xr, (dd + r * r - c * c) - 2 * r * dx, atol=1e-15)  # eq. 8
+    np.testing.assert_allclose(xc, (dd + c * c - r * r) + 2 * c * dx, atol=1e-15)  # eq. 15
+
+
+def test_mirror_is_the_other_circle_intersection():
+    from mechsynth.kinematics.loops import circle_intersection
+
+    rng = np.random.default_rng(5)
+    p = rng.normal(size=20) + 1j * rng.normal(size=20)
+    q = p + rng.uniform(0.5, 1.0, 20) * np.exp(1j * rng.uniform(0, 6.3, 20))
+    up, _ = circle_intersection(p, 0.6, q, 0.5, side=1)
+    down, _ = circle_intersection(p, 0.6, q, 0.5, side=-1)
+    ok = np.isfinite(up)
+    mx, my = mirror((up.real, up.imag), (p.real, p.imag), (q.real, q.imag))
+    np.testing.assert_allclose((mx + 1j * my)[ok], down[ok], atol=1e-12)
+
+
+def test_mu5_of_the_hot_path_equals_the_raw_angles():
+    X = np.stack([table6_design(c) for c in CASES])
+    rng = np.random.default_rng(1)
     X[:, 17:] = rng.uniform(0, 2 * np.pi, X[:, 17:].shape)
-    _compare(X, signs)
-
-
-def test_full_pose_coupler_angle_uses_its_own_sign():
-    L, t1, t5, t2 = _parts(table6_design(6))
-    pose = eightbar_pose(L, t1, t5, t2, BranchSigns(s7=-1))
-    # θ7 with s7 = −1 is not the coupler of the assembled four-bar 2 …
-    assert np.max(pose.closure()[1]) > 1e-3
-    # … and the foot follows eq. (32) with that θ7.
-    E = (L[5] * np.exp(1j * t2) + L[6] * np.exp(1j * pose.theta7)
-         + L[13] * np.exp(1j * pose.theta14))
-    np.testing.assert_allclose(pose.E, E, atol=1e-14)
+    for signs in (PAPER_SIGNS, BranchSigns(s11=-1)):
+        m = _leg(X, signs=signs)
+        with np.errstate(invalid="ignore"):
+            t12, t11 = m.theta12_theta11()
+            d = m.mu5_offset()
+            cols = [19, 0, 3]
+            assert np.array_equal(d, t12 - t11, equal_nan=True)
+            assert np.array_equal(m.mu5_offset(cols), (t12 - t11)[:, cols], equal_nan=True)
 
 
 # ---------------------------------------------------------------- triangles
@@ -262,7 +265,7 @@ def test_impossible_triangle_is_not_assembled():
     assert pose.triangle_margin_A.item() > 0
     assert np.isnan(pose.a1).all() and not pose.assembled.any()
     assert np.isnan(pose.E).all()
-    assert np.isnan(_core(x).E).all()
+    assert np.isnan(_leg(x).x["E"]).all()
 
 
 def test_zero_and_degenerate_lengths_do_not_raise():
@@ -273,5 +276,5 @@ def test_zero_and_degenerate_lengths_do_not_raise():
     with np.errstate(all="raise"):  # the functions must silence their own warnings
         pose = eightbar_pose(X[0, :14], 0.0, 0.0, X[0, 17:])
     assert not pose.assembled.any()
-    core = _core(X)
-    assert np.isnan(core.E[0]).all() and np.isnan(core.E[2]).all()
+    m = _leg(X)
+    assert np.isnan(m.x["E"][0]).all() and np.isnan(m.x["E"][2]).all()

@@ -12,11 +12,15 @@ of their dependencies), checks the mobility by Gruebler's count and returns a
     motion.transmission_angle("C"), motion.link_angle("coupler")
     motion.velocity("P"), motion.angular_velocity("coupler")
     motion.instant_centre("coupler")            # relative to the ground
+    bound = program.bind(X); bound(q1); bound(q2)   # the same designs at many inputs
 
 Inside, arrays are laid out (positions, designs) with the designs on the
 contiguous axis (per-design constants broadcast along long inner loops); every
 output is a (designs, positions) view of them.  Nothing loops over designs or
-positions in Python: one Python loop runs over the placement steps.  Velocities,
+positions in Python: one Python loop runs over the placement steps.  Work that
+depends on the designs only (ground joints, per-design constants of each
+placement) is done once per bound design set (:meth:`Program.bind`), the rest
+per call, with the same operations either way (bit-identical results).  Velocities,
 transmission and link angles and instant centres are computed only when asked
 for, from the stored positions.  No warning escapes: non-assembled positions are
 NaN with a negative radicand, singular velocities inf/NaN.
@@ -52,7 +56,7 @@ from .linkage import (
 )
 from .loops import cos_sin
 
-__all__ = ["Motion", "Program", "ProgramVariable", "compile_linkage"]
+__all__ = ["BoundProgram", "Motion", "Program", "ProgramVariable", "compile_linkage"]
 
 FloatArray = NDArray[np.float64]
 _QUIET = {"invalid": "ignore", "divide": "ignore", "over": "ignore"}
@@ -92,26 +96,59 @@ class ProgramVariable:
 
 # ---------------------------------------------------------------- call state
 class _State:
-    """Positions (x, y), radicands and step data of one evaluation, layout (p, n)."""
+    """Positions (x, y), radicands and step data of one evaluation, layout (p, n).
 
-    __slots__ = ("aux", "n", "p", "pos", "q", "rad", "vals", "vel")
+    A bound design set (:meth:`Program.bind`) holds one with ``q = None``: the
+    design columns, every *static* joint (placed from ground joints only) and each
+    moving step's per-design constants (``const``); :meth:`fork` gives the state of
+    one call at inputs ``q``, sharing those.
+    """
 
-    def __init__(self, vals: list[Any], q: FloatArray, n: int, p: int) -> None:
+    __slots__ = ("aux", "const", "n", "p", "pos", "q", "rad", "shape", "vals", "vel")
+
+    def __init__(self, vals: list[Any], n: int) -> None:
         self.vals = vals
-        self.q = q
+        self.q: Any = None
         self.n = n
-        self.p = p
+        self.p = 0
+        self.shape: tuple[int, int] = (0, n)
         self.pos: dict[str, tuple[Any, Any]] = {}
         self.rad: dict[str, Any] = {}
         self.aux: dict[str, Any] = {}
+        self.const: dict[str, Any] = {}
         self.vel: dict[str, tuple[Any, Any] | None] | None = None
+
+    def fork(self, q: FloatArray, p: int) -> _State:
+        st = _State.__new__(_State)
+        st.vals = self.vals
+        st.q = q
+        st.n = self.n
+        st.p = p
+        st.shape = (p, self.n)
+        st.pos = dict(self.pos)
+        st.rad = dict(self.rad)
+        st.aux = dict(self.aux)
+        st.const = self.const
+        st.vel = None
+        return st
 
     def val(self, ref: tuple[int, Any]) -> Any:
         return ref[1] if ref[0] == 0 else self.vals[ref[1]]
 
 
 class _Step:
+    """One placement.  A *static* step (every joint it reads is static, i.e. placed
+    from ground joints only) is placed once per bound design set by :meth:`prepare`;
+    a moving one stores its per-design constants there and is placed per call by
+    :meth:`place`."""
+
     name: str
+    static: bool = False
+
+    def prepare(self, st: _State) -> None:
+        """Per-design work (a static step: the whole placement)."""
+        if self.static:
+            self.place(st)
 
     def place(self, st: _State) -> None:  # pragma: no cover - interface
         raise NotImplementedError
@@ -120,7 +157,14 @@ class _Step:
         vel[self.name] = None
 
 
+def _ref_f(st: _State, ref: tuple[int, Any]) -> Any:
+    v = st.val(ref)
+    return v if isinstance(v, float) else np.asarray(v, dtype=float)
+
+
 class _GroundStep(_Step):
+    static = True
+
     def __init__(self, name: str, x: tuple[int, Any], y: tuple[int, Any]) -> None:
         self.name, self.x, self.y = name, x, y
 
@@ -129,6 +173,8 @@ class _GroundStep(_Step):
 
 
 class _GroundPolarStep(_Step):
+    static = True
+
     def __init__(self, name: str, origin: str, length: tuple[int, Any],
                  angle: tuple[int, Any]) -> None:
         self.name, self.origin, self.length, self.angle = name, origin, length, angle
@@ -145,12 +191,15 @@ class _CrankStep(_Step):
                  phase: tuple[int, Any]) -> None:
         self.name, self.pivot, self.length, self.phase = name, pivot, length, phase
 
-    def place(self, st: _State) -> None:
+    def prepare(self, st: _State) -> None:
         phase = st.val(self.phase)
-        q = st.q
-        if not (self.phase[0] == 0 and phase == 0.0):
-            q = np.add(q, phase)
-        st.pos[self.name] = dyads.crank(st.pos[self.pivot], st.val(self.length), q)
+        zero = self.phase[0] == 0 and phase == 0.0
+        st.const[self.name] = (None if zero else phase, _ref_f(st, self.length))
+
+    def place(self, st: _State) -> None:
+        phase, r = st.const[self.name]
+        q = st.q if phase is None else np.add(st.q, phase)
+        st.pos[self.name] = dyads._crank_kernel(st.pos[self.pivot], r, q)
 
     def velocity(self, st: _State, vel: dict[str, Any]) -> None:
         vel[self.name] = dyads.crank_velocity(st.pos[self.name], st.pos[self.pivot])
@@ -160,10 +209,11 @@ class _SliderStep(_Step):
     def __init__(self, name: str, through: str, angle: tuple[int, Any]) -> None:
         self.name, self.through, self.angle = name, through, angle
 
+    def prepare(self, st: _State) -> None:
+        st.aux[self.name] = cos_sin(st.val(self.angle))
+
     def place(self, st: _State) -> None:
-        u = cos_sin(st.val(self.angle))
-        st.aux[self.name] = u
-        st.pos[self.name] = dyads.slider(st.pos[self.through], u, st.q)
+        st.pos[self.name] = dyads.slider(st.pos[self.through], st.aux[self.name], st.q)
 
     def velocity(self, st: _State, vel: dict[str, Any]) -> None:
         vel[self.name] = dyads.slider_velocity(st.aux[self.name])
@@ -174,9 +224,23 @@ class _RRRStep(_Step):
                  sign: tuple[int, Any]) -> None:
         self.name, self.p1, self.p2, self.l1, self.l2, self.sign = name, p1, p2, l1, l2, sign
 
+    def prepare(self, st: _State) -> None:
+        if self.static:
+            self.place(st)
+            return
+        st.const[self.name] = (*dyads.rrr_constants(st.val(self.l1), st.val(self.l2)),
+                               st.val(self.sign))
+
     def place(self, st: _State) -> None:
-        x, y, rad = dyads.rrr(st.pos[self.p1], st.pos[self.p2], st.val(self.l1),
-                              st.val(self.l2), st.val(self.sign))
+        if self.static:
+            x, y, rad = dyads.rrr(st.pos[self.p1], st.pos[self.p2], st.val(self.l1),
+                                  st.val(self.l2), st.val(self.sign))
+        else:
+            (x1, y1), (x2, y2) = st.pos[self.p1], st.pos[self.p2]
+            c1, c2, sign = st.const[self.name]
+            F = st.shape
+            x, y, rad = dyads._rrr_kernel(dyads._full(x2, x1, F), dyads._full(y2, y1, F),
+                                          x2, y2, c1, c2, sign)
         st.pos[self.name] = (x, y)
         st.rad[self.name] = rad
 
@@ -201,22 +265,38 @@ class _RRPStep(_Step):
         if self.along is None:
             return cos_sin(st.val(self.angle))  # type: ignore[arg-type]
         (ox, oy), (ex, ey) = st.pos[self.through], st.pos[self.along]
-        with np.errstate(**_QUIET):
-            dx = np.subtract(ex, ox)
-            dy = np.subtract(ey, oy)
-            inv = 1.0 / np.sqrt(dx * dx + dy * dy)
-            dx *= inv
-            dy *= inv
-            if self.angle is not None:
-                c, s = cos_sin(st.val(self.angle))
-                dx, dy = dx * c - dy * s, dx * s + dy * c
+        dx = np.subtract(ex, ox)
+        dy = np.subtract(ey, oy)
+        inv = 1.0 / np.sqrt(dx * dx + dy * dy)
+        dx *= inv
+        dy *= inv
+        if self.angle is not None:
+            c, s = cos_sin(st.val(self.angle))
+            dx, dy = dx * c - dy * s, dx * s + dy * c
         return dx, dy
 
+    def prepare(self, st: _State) -> None:
+        if self.static:
+            self.place(st)
+            return
+        fixed = self._direction(st) if self.along is None else None
+        l = _ref_f(st, self.length)
+        st.const[self.name] = (fixed, l * l, st.val(self.sign))
+
     def place(self, st: _State) -> None:
-        u = self._direction(st)
-        st.aux[self.name] = u
-        x, y, rad = dyads.rrp(st.pos[self.origin], st.val(self.length), st.pos[self.through], u,
-                              st.val(self.sign))
+        if self.static:
+            u = self._direction(st)
+            st.aux[self.name] = u
+            x, y, rad = dyads.rrp(st.pos[self.origin], st.val(self.length),
+                                  st.pos[self.through], u, st.val(self.sign))
+        else:
+            fixed, ll, sign = st.const[self.name]
+            u = fixed if fixed is not None else self._direction(st)
+            st.aux[self.name] = u
+            (px, py), (ox, oy) = st.pos[self.origin], st.pos[self.through]
+            F = st.shape
+            x, y, rad = dyads._rrp_kernel(dyads._full(ox, px, F), dyads._full(oy, py, F),
+                                          ox, oy, u[0], u[1], ll, sign)
         st.pos[self.name] = (x, y)
         st.rad[self.name] = rad
 
@@ -240,6 +320,8 @@ class _RigidStep(_Step):
                  frame_length: tuple[int, Any] | str | None) -> None:
         self.name, self.frame, self.form, self.a, self.b = name, frame, form, a, b
         self.sign, self.frame_length = sign, frame_length
+        # a polar point at a literal angle: its cosine and sine, once
+        self._cs = cos_sin(b[1]) if form == "polar" and b[0] == 0 else None
 
     def _frame(self, st: _State) -> Any:
         fl = self.frame_length
@@ -252,19 +334,64 @@ class _RigidStep(_Step):
             return np.sqrt(dx * dx + dy * dy)
         return st.val(fl)  # type: ignore[arg-type]
 
-    def place(self, st: _State) -> None:
-        j1, j2 = st.pos[self.frame[0]], st.pos[self.frame[1]]
+    def prepare(self, st: _State) -> None:
+        if self.static:
+            self.place(st)
+            return
         L = self._frame(st)
         st.aux[self.name] = L
         a, b = st.val(self.a), st.val(self.b)
-        if self.form == "coords":
-            st.pos[self.name] = dyads.coords(j1, j2, a, b, L)
+        if self._cs is not None:  # dyads.polar_factors at a literal angle
+            r = _ref_f(st, self.a)
+            a, b = r * self._cs[0], r * self._cs[1]
         elif self.form == "polar":
-            st.pos[self.name] = dyads.polar(j1, j2, a, b, L)
-        else:
-            x, y, rad = dyads.triangle(j1, j2, a, b, st.val(self.sign), L)
-            st.pos[self.name] = (x, y)
+            a, b = dyads.polar_factors(a, b)
+        if L is None:  # the factors need the frame's length at each position
+            st.const[self.name] = (a, b)
+        elif self.form == "triangle":
+            fx, fy, rad = dyads._triangle_factors_kernel(L, a, b, st.val(self.sign))
+            st.const[self.name] = (fx, fy)
             st.rad[self.name] = rad
+        else:  # coords, polar: (u + j·v)/L, as dyads.coords
+            inv = 1.0 / (L if isinstance(L, float) else np.asarray(L, dtype=float))
+            st.const[self.name] = (np.multiply(a, inv), np.multiply(b, inv))
+
+    def place(self, st: _State) -> None:
+        j1, j2 = st.pos[self.frame[0]], st.pos[self.frame[1]]
+        if self.static:
+            L = self._frame(st)
+            st.aux[self.name] = L
+            a, b = st.val(self.a), st.val(self.b)
+            if self.form == "coords":
+                st.pos[self.name] = dyads.coords(j1, j2, a, b, L)
+            elif self.form == "polar":
+                st.pos[self.name] = dyads.polar(j1, j2, a, b, L)
+            else:
+                x, y, rad = dyads.triangle(j1, j2, a, b, st.val(self.sign), L)
+                st.pos[self.name] = (x, y)
+                st.rad[self.name] = rad
+            return
+        (x1, y1), (x2, y2) = j1, j2
+        F = st.shape
+        dx = dyads._full(x2, x1, F)
+        dy = dyads._full(y2, y1, F)
+        if st.aux[self.name] is not None:
+            fx, fy = st.const[self.name]
+        elif self.form == "triangle":  # the frame's length from the placed joints
+            dd = dx * dx
+            dd += dy * dy
+            a, b = st.const[self.name]
+            fx, fy, rad = dyads._triangle_factors_kernel(np.sqrt(dd), a, b, st.val(self.sign))
+            st.rad[self.name] = rad
+        else:
+            u, v = st.const[self.name]
+            inv = dx * dx
+            inv += dy * dy
+            np.sqrt(inv, out=inv)
+            np.divide(1.0, inv, out=inv)
+            fx = np.multiply(u, inv)
+            fy = np.multiply(v, inv)
+        st.pos[self.name] = dyads._frame_point_kernel(x1, y1, dx, dy, fx, fy)
 
     def velocity(self, st: _State, vel: dict[str, Any]) -> None:
         v1, v2 = vel[self.frame[0]], vel[self.frame[1]]
@@ -299,8 +426,29 @@ class _Views(Mapping[str, FloatArray]):
         return len(self._names)
 
 
+class _PosViews(_Views):
+    """:class:`_Views` of one coordinate (0: x, 1: y) of the joints' positions."""
+
+    def __init__(self, pos: Mapping[str, tuple[Any, Any]], axis: int, shape: tuple[int, int],
+                 names: tuple[str, ...]) -> None:
+        self._pos = pos
+        self._axis = axis
+        self._shape = shape
+        self._names = names
+
+    def __getitem__(self, key: str) -> FloatArray:
+        p = self._pos.get(key)
+        if p is None:
+            raise KeyError(f"{key!r} (known: {', '.join(self._names)})")
+        return _out(p[self._axis], self._shape)
+
+
 def _out(a: Any, shape: tuple[int, int]) -> FloatArray:
-    """An internal (p, n)-broadcastable array as an (n, p) view."""
+    """An internal (p, n)-broadcastable array as a read-only (n, p) view."""
+    if type(a) is np.ndarray and a.shape == shape and a.dtype == np.float64:
+        v = a.T  # the common case: a full (p, n) array; the same view, cheaper
+        v.flags.writeable = False
+        return v
     return np.broadcast_to(np.asarray(a, dtype=float), shape).T
 
 
@@ -320,9 +468,10 @@ class Motion:
         self.program = program
         self._st = st
         self._shape = (st.p, st.n)
-        self.x = _Views({k: v[0] for k, v in st.pos.items()}, self._shape, program.joints)
-        self.y = _Views({k: v[1] for k, v in st.pos.items()}, self._shape, program.joints)
-        self.radicand = _Views(st.rad, self._shape)
+        self.x = _PosViews(st.pos, 0, self._shape, program.joints)
+        self.y = _PosViews(st.pos, 1, self._shape, program.joints)
+        self.radicand = _Views(st.rad, self._shape,
+                               tuple(j for j in program.joints if j in st.rad))
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -477,6 +626,7 @@ class Program:
                  frames: dict[str, tuple[str, str]]) -> None:
         self.linkage = linkage
         self._steps = steps
+        self._moving = tuple(s for s in steps if not s.static)
         self._steps_by_name = {s.name: s for s in steps}
         self.variables = variables
         self.columns = columns
@@ -558,13 +708,65 @@ class Program:
 
     def __call__(self, X: ArrayLike, inputs: ArrayLike) -> Motion:
         """Evaluate designs ``X`` (n, d) at ``inputs`` (n, p) or (p,) -> :class:`Motion`."""
+        return self.bind(X)(inputs)
+
+    def bind(self, X: ArrayLike) -> BoundProgram:
+        """The designs ``X`` (n, d) bound: ``bound = program.bind(X); bound(inputs)``.
+
+        Everything that depends on the designs only (ground joints, the constants
+        of each placement: dyad lengths squared, a ternary link's frame factor and
+        radicand, a fixed line's direction) is computed here once; each call of the
+        :class:`BoundProgram` places only what moves with the input.  The results
+        are those of ``program(X, inputs)``, bit for bit; a search that evaluates
+        the same designs at many inputs (:mod:`~mechsynth.kinematics.solve`)
+        binds them once.
+        """
+        return BoundProgram(self, X)
+
+
+class BoundProgram:
+    """A :class:`Program` with its designs bound (:meth:`Program.bind`).
+
+    Attributes
+    ----------
+    program : Program
+    n : int
+        Number of designs.
+    """
+
+    def __init__(self, program: Program, X: ArrayLike) -> None:
         X = np.asarray(X, dtype=float)
         if X.ndim == 1:
             X = X[None, :]
-        if X.ndim != 2 or X.shape[1] != self.dim:
-            raise ValueError(f"X must have shape (n, {self.dim}) (columns: "
-                             f"{', '.join(self.columns)}), got {X.shape}")
-        n = X.shape[0]
+        if X.ndim != 2 or X.shape[1] != program.dim:
+            raise ValueError(f"X must have shape (n, {program.dim}) (columns: "
+                             f"{', '.join(program.columns)}), got {X.shape}")
+        self.program = program
+        self.n = n = X.shape[0]
+        XT = np.ascontiguousarray(X.T)
+        vals: list[Any] = list(XT)
+        for c in program._sign_columns:
+            vals.append(np.where(XT[c] >= 0.0, 1.0, -1.0))
+        st = _State(vals, n)
+        with np.errstate(**_QUIET):
+            for step in program._steps:
+                step.prepare(st)
+        self._st = st
+
+    def design_radicand(self, name: str) -> FloatArray | None:
+        """The radicand (n,) of placement ``name`` where it depends on the designs only
+        (a ternary triangle on a link of known length, any static placement), known
+        without an evaluation; None for one that moves with the input."""
+        r = self._st.rad.get(name)
+        if r is None:
+            return None
+        if type(r) is np.ndarray and r.shape == (self.n,):
+            return r
+        return np.broadcast_to(np.asarray(r, dtype=float), (self.n,))
+
+    def __call__(self, inputs: ArrayLike) -> Motion:
+        """Evaluate the bound designs at ``inputs`` (n, p) or (p,) -> :class:`Motion`."""
+        n = self.n
         q = np.asarray(inputs, dtype=float)
         if q.ndim == 1:
             qT = q[:, None]
@@ -575,15 +777,12 @@ class Program:
         else:
             raise ValueError(f"inputs must have shape (n, p) with n = {n}, or (p,), "
                              f"got {q.shape}")
-        XT = np.ascontiguousarray(X.T)
-        vals: list[Any] = list(XT)
-        for c in self._sign_columns:
-            vals.append(np.where(XT[c] >= 0.0, 1.0, -1.0))
-        st = _State(vals, qT, n, p)
+        prog = self.program
+        st = self._st.fork(qT, p)
         with np.errstate(**_QUIET):
-            for step in self._steps:
+            for step in prog._moving:
                 step.place(st)
-        return Motion(self, st)
+        return Motion(prog, st)
 
 
 # ------------------------------------------------------------------- compiler
@@ -668,6 +867,18 @@ def compile_linkage(linkage: Linkage) -> Program:
             else:
                 fl = None
             steps.append(_RigidStep(name, p.frame, p.form, ref(p.a), ref(p.b), ref(p.sign), fl))
+    # static steps: placed from ground joints only (once per bound design set)
+    static: set[str] = set()
+    for step in steps:
+        j = joints[step.name]
+        if isinstance(j.placement, (Crank, Slider)):
+            step.static = False
+        elif isinstance(j.placement, (Ground, GroundPolar)):
+            step.static = True
+        else:
+            step.static = all(d in static for d in j.depends_on)
+        if step.static:
+            static.add(step.name)
     pvars = []
     for v in linkage.variables:
         base = vdict[v.same_as] if v.same_as is not None else v

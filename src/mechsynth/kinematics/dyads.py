@@ -94,6 +94,15 @@ def _diff(
     return dx, dy
 
 
+def _full(a: ArrayLike, b: ArrayLike, shape: tuple[int, ...]) -> FloatArray:
+    """``a − b`` as a float array of ``shape`` (a fresh buffer the caller may consume):
+    :func:`_diff` for a caller that knows the broadcast shape."""
+    d = np.subtract(a, b, dtype=float)
+    if d.shape != shape:
+        d = np.array(np.broadcast_to(d, shape))
+    return d
+
+
 def _is_one(sign: ArrayLike) -> bool:
     return isinstance(sign, (int, float)) and not isinstance(sign, bool) and sign == 1
 
@@ -137,27 +146,44 @@ def rrr(
     l2 = _f(l2)
     with np.errstate(**_QUIET):
         dx, dy = _diff(x2, x1, y2, y1, l1, l2, sign)
-        dd = dx * dx
-        t = dy * dy
-        dd += t
-        k = dd + (l2 * l2 - l1 * l1)
-        rad = (4.0 * l2 * l2) * dd
-        np.multiply(k, k, out=t)
-        rad -= t
-        sh = np.sqrt(rad)
-        if not _is_one(sign):
-            sh *= sign
-        inv = np.divide(-0.5, dd, out=dd)
-        x = dx * k
-        np.multiply(dy, sh, out=t)
-        x += t
-        x *= inv
-        np.multiply(dy, k, out=k)
-        np.multiply(dx, sh, out=t)
-        k -= t
-        k *= inv
-        x += x2
-        k += y2
+        return _rrr_kernel(dx, dy, x2, y2, *rrr_constants(l1, l2), sign)
+
+
+def rrr_constants(l1: ArrayLike, l2: ArrayLike) -> tuple[ArrayLike, ArrayLike]:
+    """The per-design constants ``(l2² − l1², 4·l2²)`` of :func:`rrr` (computed once per
+    design by a compiled program)."""
+    l1 = _f(l1)
+    l2 = _f(l2)
+    return l2 * l2 - l1 * l1, 4.0 * l2 * l2
+
+
+def _rrr_kernel(
+    dx: FloatArray, dy: FloatArray, x2: ArrayLike, y2: ArrayLike, c1: ArrayLike, c2: ArrayLike,
+    sign: ArrayLike,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """:func:`rrr` from ``d = p2 − p1`` (full-shape buffers, consumed) and
+    :func:`rrr_constants`; no error state of its own (the caller silences)."""
+    dd = dx * dx
+    t = dy * dy
+    dd += t
+    k = dd + c1
+    rad = c2 * dd
+    np.multiply(k, k, out=t)
+    rad -= t
+    sh = np.sqrt(rad)
+    if not _is_one(sign):
+        sh *= sign
+    inv = np.divide(-0.5, dd, out=dd)
+    x = dx * k
+    np.multiply(dy, sh, out=t)
+    x += t
+    x *= inv
+    np.multiply(dy, k, out=k)
+    np.multiply(dx, sh, out=t)
+    k -= t
+    k *= inv
+    x += x2
+    k += y2
     return x, k, rad
 
 
@@ -194,22 +220,31 @@ def rrp(
     l = _f(l)
     with np.errstate(**_QUIET):
         wx, wy = _diff(ox, px, oy, py, ux, uy, l, sign)
-        dot = wx * ux
-        t = wy * uy
-        dot += t
-        cr = wy * ux
-        np.multiply(wx, uy, out=t)
-        cr -= t
-        np.multiply(cr, cr, out=cr)
-        rad = np.subtract(l * l, cr, out=cr)
-        s = np.sqrt(rad)
-        if not _is_one(sign):
-            s *= sign
-        s -= dot
-        x = s * ux
-        x += ox
-        np.multiply(s, uy, out=s)
-        s += oy
+        return _rrp_kernel(wx, wy, ox, oy, ux, uy, l * l, sign)
+
+
+def _rrp_kernel(
+    wx: FloatArray, wy: FloatArray, ox: ArrayLike, oy: ArrayLike, ux: ArrayLike, uy: ArrayLike,
+    ll: ArrayLike, sign: ArrayLike,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """:func:`rrp` from ``w = through − p`` (full-shape buffers, consumed) and ``ll = l²``;
+    no error state of its own (the caller silences)."""
+    dot = wx * ux
+    t = wy * uy
+    dot += t
+    cr = wy * ux
+    np.multiply(wx, uy, out=t)
+    cr -= t
+    np.multiply(cr, cr, out=cr)
+    rad = np.subtract(ll, cr, out=cr)
+    s = np.sqrt(rad)
+    if not _is_one(sign):
+        s *= sign
+    s -= dot
+    x = s * ux
+    x += ox
+    np.multiply(s, uy, out=s)
+    s += oy
     return x, s, rad
 
 
@@ -244,14 +279,21 @@ def _frame_point(
 ) -> tuple[FloatArray, FloatArray]:
     """``J1 + (fx + j·fy)·(dx + j·dy)`` in real arithmetic (``dx``, ``dy`` are consumed)."""
     with np.errstate(**_QUIET):
-        x = dx * fx
-        t = dy * fy
-        x -= t
-        x += x1
-        np.multiply(dy, fx, out=dy)
-        np.multiply(dx, fy, out=t)
-        dy += t
-        dy += y1
+        return _frame_point_kernel(x1, y1, dx, dy, fx, fy)
+
+
+def _frame_point_kernel(
+    x1: ArrayLike, y1: ArrayLike, dx: FloatArray, dy: FloatArray, fx: ArrayLike, fy: ArrayLike
+) -> tuple[FloatArray, FloatArray]:
+    """:func:`_frame_point` without an error state of its own (the caller silences)."""
+    x = dx * fx
+    t = dy * fy
+    x -= t
+    x += x1
+    np.multiply(dy, fx, out=dy)
+    np.multiply(dx, fy, out=t)
+    dy += t
+    dy += y1
     return x, dy
 
 
@@ -288,17 +330,24 @@ def triangle_factors(
     -------
     fx, fy, radicand : ndarray
     """
+    with np.errstate(**_QUIET):
+        return _triangle_factors_kernel(frame, a, b, sign)
+
+
+def _triangle_factors_kernel(
+    frame: ArrayLike, a: ArrayLike, b: ArrayLike, sign: ArrayLike
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """:func:`triangle_factors` without an error state of its own (the caller silences)."""
     L = _f(frame)
     a = _f(a)
     b = _f(b)
-    with np.errstate(**_QUIET):
-        k = L * L + a * a - b * b
-        rad = 4.0 * L * L * a * a - k * k
-        h = np.sqrt(rad)
-        if not _is_one(sign):
-            h = h * sign
-        scl = 1.0 / (2.0 * L * L)
-        return k * scl, h * scl, rad
+    k = L * L + a * a - b * b
+    rad = 4.0 * L * L * a * a - k * k
+    h = np.sqrt(rad)
+    if not _is_one(sign):
+        h = h * sign
+    scl = 1.0 / (2.0 * L * L)
+    return k * scl, h * scl, rad
 
 
 def triangle(
@@ -344,11 +393,15 @@ def crank(
 ) -> tuple[FloatArray, FloatArray]:
     """The input joint of a crank: ``B = pivot + r·e^{j(q + phase)}`` (one ``tan``)."""
     ang = q if _is_zero(phase) else np.add(q, phase)
-    c, s = cos_sin(ang)
-    r = _f(r)
     with np.errstate(**_QUIET):
-        x = _iadd(r * c, pivot[0])
-        y = _iadd(r * s, pivot[1])
+        return _crank_kernel(pivot, _f(r), ang)
+
+
+def _crank_kernel(pivot: Point, r: ArrayLike, q: ArrayLike) -> tuple[FloatArray, FloatArray]:
+    """:func:`crank` at the angle ``q`` (phase included); no error state of its own."""
+    c, s = cos_sin(q)
+    x = _iadd(r * c, pivot[0])
+    y = _iadd(r * s, pivot[1])
     return x, y
 
 

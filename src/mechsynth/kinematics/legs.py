@@ -1,4 +1,12 @@
-"""The eight-bar biped leg of seed 002: two four-bars on one crank shaft, closed by a five-bar.
+"""The eight-bar biped leg of seed 002, as the paper reads it, on the compiled description.
+
+The leg's kinematics are those of the shipped linkage description
+``library/eightbar_leg.toml`` compiled into a vectorised program
+(:mod:`~mechsynth.kinematics.compile`): every joint placed by closed-form
+dyads, every radicand its assembly margin.  This module adds what seed 002
+(Pantoja-García et al. 2017) reads on top of the joints — its raw Freudenstein
+angles, its branch signs, its rounding allowance of the ternary links — and
+nothing else: there is no second model of the leg.
 
 Geometry (seed 002 section 2, as pinned down by /work/shared/specs/biped-eight-bar.md)
 -------------------------------------------------------------------------------------
@@ -10,70 +18,104 @@ Complex points, absolute angles from +x, counter-clockwise, radians.
 * Four-bar 1 (eqs. 1–16): ``P2 + l3·e^{jθ3} = O4 + l4·e^{jθ4} = P4``.
 * Four-bar 2 (same equations, l5…l8): ``P6 + l7·e^{jθ7} = O8 + l8·e^{jθ8} = P8``.
 * Ternary link A = {l4, l9, l10} turns with the rocker about O4:
-  ``θ9 = θ4 − a1``, ``a1 = acos((l4² + l9² − l10²)/(2·l4·l9))``,
+  ``θ9 = θ4 − a1``, ``a1 = acos((l4² + l9² − l10²)/(2·l4·l9))`` (eq. 44),
   ``Q = O4 + l9·e^{jθ9}``.
 * Five-bar (eqs. 17–29): ``Q + l11·e^{jθ11} = P8 + l12·e^{jθ12} = P11``, ground
-  vector ``l15·e^{jθ15} = O8 − O4`` (see :mod:`~mechsynth.kinematics.fivebar`).
+  vector ``l15·e^{jθ15} = O8 − O4``.  Seed 002 writes its loop as (eq. 18)
+  ``l9·e^{jθ9} + l11·e^{jθ11} − l12·e^{jθ12} − l8·e^{jθ8} − l15·e^{jθ15} = 0``:
+  with ``w = P8 − Q = l15·e^{jθ15} + l8·e^{jθ8} − l9·e^{jθ9}`` its Freudenstein
+  forms are eq. (22) ``Ā cos θ12 + B̄ sin θ12 + C̄ = 0``, ``Ā = 2·l12·w_x``, ``B̄ =
+  2·l12·w_y``, ``C̄ = |w|² + l12² − l11²``, and eq. (28) with ``Â = −2·l11·w_x``,
+  ``B̂ = −2·l11·w_y``, ``Ĉ = |w|² + l11² − l12²``.  Expanding ``|w|²`` gives the
+  printed coefficients term by term, with one correction: in eq. (28) the term
+  ``2·l8·l15·cos(θ8 − θ15)`` of Ĉ carries "+" (as in eqs. 22 and 31), not the
+  printed "−" (with "−" the loop misses closure by ~0.3 m on the paper's own
+  designs; ``tests/test_fivebar.py``).  Once Q and P8 are placed this is an RRR
+  dyad between two moving points (the program's P11); both radicands equal its
+  radicand, 16 × the squared area of the triangle (|w|, l11, l12).
 * Ternary link B = {l12, l13, l14} has its vertex at P8 (eq. 32):
-  ``θ14 = 2π − (a5 − θ12)``, ``a5 = acos((l12² + l14² − l13²)/(2·l12·l14))``.
+  ``θ14 = 2π − (a5 − θ12)``, ``a5 = acos((l12² + l14² − l13²)/(2·l12·l14))`` (eq. 45).
 * Foot ``E = l6·e^{jθ2} + l7·e^{jθ7} + l14·e^{jθ14}`` (eq. 32).
 
-Every unknown angle is the raw Freudenstein root ``t = 2·atan2(−B + s·√(A² + B²
-− C²), C − A)`` in (−2π, 2π] with the paper's coefficients (eqs. 8, 15, 22, 28,
-the last with its sign typo fixed).  The branch signs of eqs. (30)/(31), "codo
-arriba" of Tables 1/2, are ``s3 = +1, s4 = −1, s7 = +1, s8 = −1, s11 = +1,
-s12 = −1`` (:data:`PAPER_SIGNS`).  In :func:`~mechsynth.kinematics.fourbar.fourbar_pose`
-terms (root signs ``s4 = −sigma``, ``s3 = +sigma``) the paper's four-bars are
-circuit ``sigma = +1``.
+In the description these are: ground pivots O, O4, O8; the crank P2 and the
+point P6 on it; RRR dyads P4, P8 (the four-bars) and P11 (the five-bar); the
+ternary vertices Q and E as rigid triangle points.
 
-Two entry points:
+Branch signs
+------------
+Seed 002 solves every angle by its own root ``t = 2·atan2(−B + s·√(A² + B² −
+C²), C − A)`` with a sign ``s``; "codo arriba" (eqs. 30/31, Tables 1/2) is ``s3 =
++1, s4 = −1, s7 = +1, s8 = −1, s11 = +1, s12 = −1`` (:data:`PAPER_SIGNS`).  The
+joints follow the rocker / l12 side: the circuits of the description's dyads
+are ``sigma4 = −s4`` (P4), ``sigma8 = −s8`` (P8) and ``sigma12 = −s12`` (P11)
+(:func:`leg_linkage`).  A sign that does not match its loop's other one (``s3
+= s4``, ``s7 = s8``, ``s11 = s12``) takes the *other* root of that loop, whose
+point is the mirror image of the dyad joint in the line of the dyad's two
+circle centres; where the paper uses it, so does this module: ``s7 = s8``
+moves the foot by ``P8' − P8`` (eq. 32 reads θ7), ``s11 = s12`` gives θ11 of
+the mirrored P11 (μ5 reads θ11); s3 enters nothing but θ3 itself.
 
-* :func:`eightbar_pose` — the full analysis through
-  :func:`~mechsynth.kinematics.fourbar.fourbar_pose` and
-  :func:`~mechsynth.kinematics.fivebar.fivebar_dyad`, every joint, angle,
-  radicand and triangle quantity (reports, tests);
-* :func:`eightbar_core` — the lean path used by the optimiser: the same
-  mathematics in real arithmetic, designs on the contiguous axis, both four-bars
-  solved in one stacked array, one vectorised ``tan(θ2/2)`` as the only
-  trigonometric call per position (the cosine and sine of ``2·atan2(Y, X)`` are
-  ``(X + jY)²/(X² + Y²)``), and only what the objective and constraints need.
-  It is tested against :func:`eightbar_pose`.
+Raw angles
+----------
+Seed 002's constraints read raw angle values: the five-bar transmission angle
+is ``μ5 = θ12 − θ11 + 2π`` (eq. 54) with θ11, θ12 as ``2·atan2(Y, X)`` gives
+them, in (−2π, 2π].  :func:`raw_angle` derives that value from the joints: the
+direction of the link (e.g. ``P11 − P8`` for θ12) fixes the angle modulo 2π,
+and the sign of the root's denominator ``X = C − A`` — the cosine of the half
+angle, up to a positive factor — picks the representative: ``|t| < π`` where
+``X > 0``, ``|t| > π`` where ``X < 0`` (:func:`half_angle_denominators` gives X
+from the paper's coefficients, eqs. 8, 15, 22, 28, the last with its sign typo
+fixed).  This is exact where the printed formula is ill-conditioned (its pair
+is 0/0 where the other root is θ = π).  The four-bar raw angles θ3, θ4, θ7, θ8
+(reports only) are derived alike.
 
-Raw angles and joints.  The raw half-angle root of eqs. (11)/(16)/(25)/(29) is
-0/0 where the *other* root of the same equation is θ = π (``C = A``) and loses
-precision near it (e.g. a rhombus four-bar).  The joints of the four-bars are
-therefore taken from :func:`~mechsynth.kinematics.fourbar.fourbar_pose` (full
-pose) or placed by the equivalent circle intersection (lean path), both exact
-there; the reported raw θ3, θ4, θ7, θ8 are the paper's formula as printed
-(fourbar_pose's own raw angles may differ from them by 2π).  The five-bar uses
-the paper's formula for its angles (their raw values enter μ5 = θ12 − θ11 + 2π)
-and for P11 and E, in both paths alike.
+Ternary links: the rounding allowance
+-------------------------------------
+A law-of-cosines cosine within :data:`TRIANGLE_TOL` of [−1, 1] is a flat but
+existing triangle (seed 002's Tol_h, eqs. 46–49: "not affected by decimal
+approximations"; Table 6 case 9 has ``l4 + l10 = l9`` to the printed digits).
+The program never clips a radicand (its Q is NaN there, radicand ≈ −1e-19); for
+the designs where a ternary radicand is negative but the cosine is within the
+allowance, :class:`LegProgram` places Q and E from the clipped interior angles
+instead (the paper's θ9 = θ4 − a1 and θ14 = 2π − (a5 − θ12): a second program
+compiled from the same description with Q and E as frame points).
 
-Neither raises on a non-assemblable design: angles and points are NaN and the
-radicand is negative (the triangle margin positive) where it fails.
+Nothing here raises on a non-assemblable design: points and angles are NaN and
+the radicand negative where a loop does not close.
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import NamedTuple
+from functools import lru_cache
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .fivebar import FiveBarDyad, fivebar_dyad
-from .fourbar import FourBarPose, fourbar_pose
-from .loops import ComplexArray, FloatArray, solve_trig, triangle_margin
+from .compile import BoundProgram, Motion, Program
+from .library import load_linkage
+from .linkage import Linkage, linkage_from_dict
+from .loops import ComplexArray, FloatArray, triangle_margin
 
 __all__ = [
+    "LEG_COLUMNS",
+    "LEG_JOINTS",
     "PAPER_SIGNS",
     "TRIANGLE_TOL",
+    "BoundLeg",
     "BranchSigns",
-    "EightBarCore",
     "EightBarPose",
+    "LegMotion",
+    "LegProgram",
     "clipped_cosine",
-    "eightbar_core",
     "eightbar_pose",
+    "half_angle_denominators",
+    "leg_linkage",
+    "mirror",
+    "raw_angle",
+    "ternary_cosines",
 ]
 
 TWO_PI = 2.0 * np.pi
@@ -84,6 +126,12 @@ TWO_PI = 2.0 * np.pi
 #: digits) exists, as seed 002 intends with its tolerance Tol_h (eqs. 46–49,
 #: "not affected by decimal approximations").  A larger excursion gives NaN.
 TRIANGLE_TOL = 1e-12
+
+#: the design columns of the leg's program: ``l1 … l14, θ1, θ5`` (seed 002 eq. 33 without
+#: x_ini and the crank angles).
+LEG_COLUMNS = (*(f"l{i}" for i in range(1, 15)), "theta1", "theta5")
+#: the joints, in the paper's names.
+LEG_JOINTS = ("O", "O4", "O8", "P2", "P6", "P4", "P8", "Q", "P11", "E")
 
 
 def clipped_cosine(c: ArrayLike) -> FloatArray:
@@ -96,12 +144,30 @@ def clipped_cosine(c: ArrayLike) -> FloatArray:
         return np.where(np.abs(c) <= 1.0 + TRIANGLE_TOL, np.clip(c, -1.0, 1.0), np.nan)
 
 
-def _tri_angle(adj1: FloatArray, adj2: FloatArray, opp: FloatArray) -> FloatArray:
-    """Interior angle between ``adj1`` and ``adj2`` (law of cosines, eqs. 44–45),
-    with the rounding allowance :data:`TRIANGLE_TOL`."""
+def ternary_cosines(lengths: ArrayLike) -> FloatArray:
+    """Clipped cosines of the interior angles of both ternary links (eqs. 42–45).
+
+    Parameters
+    ----------
+    lengths : array_like, shape (n, 14)
+        ``l1 … l14``.
+
+    Returns
+    -------
+    ndarray, shape (n, 2, 3)
+        Row 0: link A (sides l4, l9, l10), the cosines of the angles opposite each
+        side, ``[cos a2, cos a3, cos a1]`` (a1 at O4, a2 at Q, a3 at P4); row 1:
+        link B (sides l12, l13, l14), ``[cos a6, cos a5, cos a4]`` (a4 at P11, a5
+        at P8, a6 at E).  Clipped by :func:`clipped_cosine` (NaN: no triangle).
+    """
+    L = np.asarray(lengths, dtype=float)
+    S = L[:, [3, 8, 9, 11, 12, 13]].reshape(-1, 2, 3)
     with np.errstate(invalid="ignore", divide="ignore"):
-        c = (adj1 * adj1 + adj2 * adj2 - opp * opp) / (2.0 * adj1 * adj2)
-        return np.arccos(clipped_cosine(c))
+        sq = S * S
+        c = sq.sum(axis=2, keepdims=True) - 2.0 * sq
+        c *= S
+        c /= 2.0 * S.prod(axis=2, keepdims=True)
+    return clipped_cosine(c)
 
 
 @dataclass(frozen=True)
@@ -111,7 +177,8 @@ class BranchSigns:
     Each is +1 or −1.  The default is the paper's "codo arriba" (Tables 1 and
     2).  ``s3 = −s4`` (and ``s7 = −s8``, ``s11 = −s12``) makes both angles of a
     loop describe one assembly; other combinations are allowed (the paper solves
-    each angle independently) but then that loop does not close.
+    each angle independently) but then that loop does not close (module
+    docstring, "Branch signs").
     """
 
     s3: int = 1
@@ -143,11 +210,387 @@ class BranchSigns:
         """Whether each loop's two roots describe one assembly (four-bar 1, 2, five-bar)."""
         return (self.s3 == -self.s4, self.s7 == -self.s8, self.s11 == -self.s12)
 
+    @property
+    def circuits(self) -> dict[str, int]:
+        """The circuit signs of the description's dyads: ``sigma4 = −s4``, ``sigma8 =
+        −s8``, ``sigma12 = −s12``."""
+        return {"sigma4": -self.s4, "sigma8": -self.s8, "sigma12": -self.s12}
+
 
 #: the paper's branch ("codo arriba", Tables 1/2; spec).
 PAPER_SIGNS = BranchSigns()
 
 
+# --------------------------------------------------------------- raw angles
+def raw_angle(dx: ArrayLike, dy: ArrayLike, half_x: ArrayLike) -> FloatArray:
+    """The raw root ``t = 2·atan2(Y, X)`` in (−2π, 2π] of an angle, from its direction.
+
+    Parameters
+    ----------
+    dx, dy : array_like
+        The direction of the link (``e^{jt}`` up to a positive factor), e.g.
+        ``P11 − P8`` for θ12.
+    half_x : array_like
+        The root's denominator ``X = C − A`` (:func:`half_angle_denominators`),
+        ``X ∝ cos(t/2)``.
+
+    Returns
+    -------
+    ndarray
+        ``φ = atan2(dy, dx)`` where ``X >= 0`` (then ``|t| <= π``), and
+        ``φ − 2π·sign(φ)`` where ``X < 0`` (``|t| > π``): the value seed 002's
+        formula (eqs. 11, 16, 25, 29) gives, computed without its 0/0 where the
+        other root is π.  NaN where the direction is NaN.
+    """
+    with np.errstate(invalid="ignore"):
+        return _raw_from(np.arctan2(dy, dx), half_x)
+
+
+def _raw_from(phi: FloatArray, half_x: ArrayLike) -> FloatArray:
+    """:func:`raw_angle` from ``φ = atan2(dy, dx)`` (consumed)."""
+    if type(phi) is not np.ndarray:
+        phi = np.array(phi, dtype=float)
+    np.subtract(phi, np.copysign(TWO_PI, phi), out=phi, where=np.less(half_x, 0.0))
+    return phi
+
+
+def half_angle_denominators(
+    d: tuple[ArrayLike, ArrayLike], coupler: ArrayLike, rocker: ArrayLike
+) -> tuple[FloatArray, FloatArray]:
+    """``X = C − A`` of the two angle equations of a dyad (seed 002 eqs. 8, 15, 22, 28).
+
+    For a loop ``B + c·e^{jθc} = D + r·e^{jθr}`` with ``d = D − B`` (crank tip to
+    rocker pivot; for the five-bar ``w = P8 − Q``):
+
+    * the rocker angle θr (eqs. 8, 22): ``A = 2·r·d_x``, ``C = |d|² + r² − c²``;
+    * the coupler angle θc (eqs. 15, 28 with the typo fixed): ``A = −2·c·d_x``,
+      ``C = |d|² + c² − r²``.
+
+    Returns
+    -------
+    X_rocker, X_coupler : ndarray
+    """
+    dx, dy = (np.asarray(v, dtype=float) for v in d)
+    c = np.asarray(coupler, dtype=float)
+    r = np.asarray(rocker, dtype=float)
+    dd = dx * dx + dy * dy
+    k = r * r - c * c
+    return dd + k - 2.0 * r * dx, dd - k + 2.0 * c * dx
+
+
+def mirror(p: tuple[ArrayLike, ArrayLike], a: tuple[ArrayLike, ArrayLike],
+           b: tuple[ArrayLike, ArrayLike]) -> tuple[FloatArray, FloatArray]:
+    """The mirror image of point ``p`` in the line through ``a`` and ``b``: the other
+    intersection of two circles centred at ``a`` and ``b`` through ``p`` (the other
+    root of a dyad's angle equation)."""
+    px, py = (np.asarray(v, dtype=float) for v in p)
+    ax, ay = a
+    bx, by = b
+    with np.errstate(invalid="ignore", divide="ignore"):
+        dx = np.subtract(bx, ax)
+        dy = np.subtract(by, ay)
+        ux = px - ax
+        uy = py - ay
+        s = 2.0 * (ux * dx + uy * dy) / (dx * dx + dy * dy)
+        return ax + s * dx - ux, ay + s * dy - uy
+
+
+# ------------------------------------------------------------- the programs
+@lru_cache(maxsize=16)
+def leg_linkage(signs: BranchSigns = PAPER_SIGNS) -> Linkage:
+    """The library description ``eightbar_leg`` with its circuits set from ``signs``
+    (``sigma4 = −s4``, ``sigma8 = −s8``, ``sigma12 = −s12``)."""
+    lk = load_linkage("eightbar_leg")
+    return lk.with_variables(**{k: {"value": float(v)} for k, v in signs.circuits.items()})
+
+
+@lru_cache(maxsize=16)
+def _flat_linkage(signs: BranchSigns) -> Linkage:
+    """:func:`leg_linkage` with the ternary vertices placed by frame coordinates:
+    ``Q = O4 + (qu + j·qv)·(P4 − O4)/l4`` and ``E = P8 + (eu + j·ev)·(P11 − P8)/l12``
+    (for the clipped interior angles of a flat triangle; module docstring)."""
+    d = leg_linkage(signs).to_dict()
+    var = d["variables"]
+    for k in ("l9", "l10", "l13", "l14"):
+        del var[k]
+    for k in ("qu", "qv", "eu", "ev"):
+        var[k] = {"kind": "coordinate", "bounds": [-1e6, 1e6]}
+    d["joints"]["Q"] = {"rigid": {"frame": ["O4", "P4"], "coords": ["qu", "qv"]}}
+    d["joints"]["E"] = {"rigid": {"frame": ["P8", "P11"], "coords": ["eu", "ev"]}}
+    d["linkage"]["name"] = "eightbar_leg_flat"
+    return linkage_from_dict(d)
+
+
+#: columns of the flat program taken from the leg's design (the rest: qu, qv, eu, ev)
+_FLAT_FROM = [i for i, c in enumerate(LEG_COLUMNS) if c not in ("l9", "l10", "l13", "l14")]
+
+
+@lru_cache(maxsize=16)
+def _programs(signs: BranchSigns) -> tuple[Program, Program]:
+    main = leg_linkage(signs).compile()
+    flat = _flat_linkage(signs).compile()
+    flat_columns = (*(LEG_COLUMNS[i] for i in _FLAT_FROM), "qu", "qv", "eu", "ev")
+    if main.columns != LEG_COLUMNS or flat.columns != flat_columns:  # pragma: no cover
+        raise RuntimeError(f"eightbar_leg: columns {main.columns}, expected {LEG_COLUMNS}")
+    return main, flat
+
+
+
+class LegProgram:
+    """The leg as seed 002 reads it: the compiled ``eightbar_leg`` plus its conventions.
+
+    ``leg = LegProgram(signs); motion = leg(X, theta2)`` with ``X`` (n, 16) the
+    design columns :data:`LEG_COLUMNS` and ``theta2`` (n, p) or (p,) crank angles
+    gives a :class:`LegMotion`; ``leg.bind(X)`` binds the designs once for many
+    inputs (a :class:`BoundLeg`).  It follows the protocol of
+    :func:`~mechsynth.kinematics.solve.solve_inputs` (``bind``, ``input_kind``,
+    ``input_range``).
+
+    Attributes
+    ----------
+    signs : BranchSigns
+    program : Program
+        The compiled library description with the circuits of ``signs``.
+    """
+
+    def __init__(self, signs: BranchSigns = PAPER_SIGNS) -> None:
+        self.signs = signs
+        self.program, self._flat = _programs(signs)
+        self.columns = LEG_COLUMNS
+        self.input_kind = self.program.input_kind
+        self.input_range = self.program.input_range
+        self.links = self.program.links
+        self.ground = self.program.ground
+        self.tracked = self.program.tracked
+        self.joints = self.program.joints
+
+    def bind(self, X: ArrayLike) -> BoundLeg:
+        """The designs ``X`` (n, 16) bound (see :meth:`Program.bind`)."""
+        return BoundLeg(self, X)
+
+    def __call__(self, X: ArrayLike, theta2: ArrayLike) -> LegMotion:
+        """Evaluate designs ``X`` (n, 16) at crank angles ``theta2`` (n, p) or (p,)."""
+        return BoundLeg(self, X)(theta2)
+
+
+class BoundLeg:
+    """Designs bound to a :class:`LegProgram`: call with crank angles -> :class:`LegMotion`.
+
+    The designs whose ternary triangle the program cannot place but the paper's
+    allowance accepts (:data:`TRIANGLE_TOL`) are found here, from the program's
+    per-design radicands of Q and E, and evaluated by the frame-point program with
+    the clipped interior angles.
+    """
+
+    def __init__(self, leg: LegProgram, X: ArrayLike) -> None:
+        X = np.asarray(X, dtype=float)
+        if X.ndim == 1:
+            X = X[None, :]
+        self.leg = leg
+        self.X = X
+        self.n = X.shape[0]
+        self._main: BoundProgram = leg.program.bind(X)
+        self._flat_rows: NDArray[np.intp] | None = None
+        self._flat: BoundProgram | None = None
+        self._five: tuple[FloatArray, FloatArray, FloatArray] | None = None
+        self._find_flat()
+
+    def _find_flat(self) -> None:
+        rq = self._main.design_radicand("Q")
+        re = self._main.design_radicand("E")
+        assert rq is not None and re is not None
+        with np.errstate(invalid="ignore", over="ignore"):
+            neg = (rq < 0.0) | (re < 0.0)
+            if not neg.any():
+                return
+            # A cosine within TRIANGLE_TOL of ±1 has a radicand 4a²L²(1 − cos²) >=
+            # −4a²L²·(2·TOL + TOL²): screen with twice that, then check the cosines.
+            X = self.X
+            sa = X[:, 3] * X[:, 8]
+            sb = X[:, 11] * X[:, 13]
+            lim = -16.0 * TRIANGLE_TOL
+            near = neg & (rq >= lim * sa * sa) & (re >= lim * sb * sb)
+            if not near.any():
+                return
+            cand = np.flatnonzero(near)
+            cos = ternary_cosines(X[cand, :14])
+            ok = np.isfinite(cos).all(axis=(1, 2))
+        rows = cand[ok]
+        if not rows.size:
+            return
+        self._flat_rows = rows
+        Xf = X[rows]
+        cos = cos[ok]
+        ca = cos[:, [0, 1], [2, 1]]  # cos a1 (at O4), cos a5 (at P8)
+        sn = np.sqrt(1.0 - ca * ca)
+        side = Xf[:, [8, 13]]  # l9, l14
+        XF = np.concatenate([Xf[:, _FLAT_FROM], side[:, :1] * ca[:, :1], -side[:, :1] * sn[:, :1],
+                             side[:, 1:] * ca[:, 1:], -side[:, 1:] * sn[:, 1:]], axis=1)
+        self._flat = self.leg._flat.bind(XF)
+
+    def five_constants(self) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """``(l12² − l11², 2·l12, 2·l11)`` (n, 1): the five-bar's per-design constants of
+        the half-angle denominators (eqs. 22, 28)."""
+        if self._five is None:
+            l11 = self.X[:, 10:11]
+            l12 = self.X[:, 11:12]
+            self._five = (l12 * l12 - l11 * l11, 2.0 * l12, 2.0 * l11)
+        return self._five
+
+    def __call__(self, theta2: ArrayLike) -> LegMotion:
+        m = self._main(theta2)
+        flat = None
+        if self._flat is not None:
+            q = np.asarray(theta2, dtype=float)
+            if q.ndim == 2 and q.shape[0] == self.n and self.n > 1:
+                q = q[self._flat_rows]
+            flat = (self._flat_rows, self._flat(q))
+        return LegMotion(self.leg.signs, self.X, m, flat, self)
+
+
+class LegMotion:
+    """One evaluation of the leg: joints, radicands and seed 002's raw angles, (n, p).
+
+    Attributes
+    ----------
+    x, y : Mapping[str, ndarray]
+        Every joint's coordinates (:data:`LEG_JOINTS`); ``E`` is the foot of eq.
+        (32) (with ``s7 = s8`` moved by the other root of θ7, module docstring).
+    radicand : Mapping[str, ndarray]
+        The program's assembly margins: ``P4`` (θ3 and θ4, eq. 59), ``P8`` (θ7,
+        θ8), ``P11`` (θ11, θ12) and the ternary links ``Q``, ``E`` (negative: no
+        triangle; where the paper's allowance places a flat triangle the value is
+        the program's, slightly negative, and the joints are finite).
+    motion : Motion
+        The program's own motion (before the allowance and the sign conventions).
+    """
+
+    def __init__(self, signs: BranchSigns, X: NDArray[np.float64], motion: Motion,
+                 flat: tuple[NDArray[np.intp], Motion] | None = None,
+                 bound: BoundLeg | None = None) -> None:
+        self.signs = signs
+        self.X = X
+        self.motion = motion
+        self._bound = bound
+        self.shape = motion.shape
+        if flat is None:
+            x: Mapping[str, FloatArray] = motion.x
+            y: Mapping[str, FloatArray] = motion.y
+            rad: Mapping[str, FloatArray] = motion.radicand
+        else:
+            rows, fm = flat
+            x = {k: _merge(motion.x[k], rows, fm.x[k]) for k in motion.x}
+            y = {k: _merge(motion.y[k], rows, fm.y[k]) for k in motion.y}
+            rad = {k: (_merge(motion.radicand[k], rows, fm.radicand[k]) if k in fm.radicand
+                       else motion.radicand[k]) for k in motion.radicand}
+        if signs.s7 == signs.s8:  # θ7 of the other root: the foot moves by P8' − P8
+            x = dict(x)
+            y = dict(y)
+            mx, my = mirror((x["P8"], y["P8"]), (x["P6"], y["P6"]), (x["O8"], y["O8"]))
+            with np.errstate(invalid="ignore"):
+                x["E"] = x["E"] + (mx - x["P8"])
+                y["E"] = y["E"] + (my - y["P8"])
+        self.x = x
+        self.y = y
+        self.radicand = rad
+
+    def point(self, name: str) -> ComplexArray:
+        """Joint ``name`` as complex numbers."""
+        return self.x[name] + 1j * self.y[name]
+
+    # ---- seed 002's raw angles
+    def _cols(self, a: FloatArray, cols: Any) -> FloatArray:
+        return a if cols is None else a[:, cols]
+
+    def theta12_theta11(self, cols: Any = None) -> tuple[FloatArray, FloatArray]:
+        """Raw θ12, θ11 (eqs. 25, 29) in (−2π, 2π], at the positions ``cols`` (all)."""
+        c = self._cols
+        x, y = self.x, self.y
+        qx, qy = c(x["Q"], cols), c(y["Q"], cols)
+        p8x, p8y = c(x["P8"], cols), c(y["P8"], cols)
+        px, py = c(x["P11"], cols), c(y["P11"], cols)
+        l11 = self.X[:, 10:11]
+        l12 = self.X[:, 11:12]
+        with np.errstate(invalid="ignore"):
+            wx = p8x - qx
+            wy = p8y - qy
+            x12, x11 = half_angle_denominators((wx, wy), l11, l12)
+            t12 = raw_angle(px - p8x, py - p8y, x12)
+            if self.signs.s11 == -self.signs.s12:
+                t11 = raw_angle(px - qx, py - qy, x11)
+            else:  # the other root of θ11: the mirror image of P11 in the line Q–P8
+                mx, my = mirror((px, py), (qx, qy), (p8x, p8y))
+                t11 = raw_angle(mx - qx, my - qy, x11)
+        return t12, t11
+
+    def mu5_offset(self, cols: Any = None) -> FloatArray:
+        """``θ12 − θ11`` from the raw angles (``μ5 = θ12 − θ11 + 2π``, eq. 54), at the
+        positions ``cols`` (all); the same values as :meth:`theta12_theta11`'s, with
+        fewer array passes (the constraints' hot path; call inside ``np.errstate``)."""
+        if self.signs.s11 != -self.signs.s12:
+            t12, t11 = self.theta12_theta11(cols)
+            return t12 - t11
+        # few designs: every position, then the columns (the work is per call there)
+        late = cols is not None and self.shape[0] < 64
+        c = self._cols if cols is not None and not late else (lambda a, _: a)
+        x, y = self.x, self.y
+        qx, qy = c(x["Q"], cols), c(y["Q"], cols)
+        p8x, p8y = c(x["P8"], cols), c(y["P8"], cols)
+        px, py = c(x["P11"], cols), c(y["P11"], cols)
+        k, c12, c11 = self._five_constants()
+        wx = p8x - qx
+        wy = p8y - qy
+        ww = wx * wx
+        ww += wy * wy
+        # half-angle denominators X = C − A of eqs. (22) and (28) (half_angle_denominators)
+        x12 = ww + k
+        t = c12 * wx
+        x12 -= t
+        np.subtract(ww, k, out=ww)
+        np.multiply(c11, wx, out=t)
+        ww += t
+        t12 = _raw_from(np.arctan2(py - p8y, px - p8x), x12)
+        t11 = _raw_from(np.arctan2(py - qy, px - qx), ww)
+        t12 -= t11
+        return t12[:, cols] if late else t12
+
+    def _five_constants(self) -> tuple[FloatArray, FloatArray, FloatArray]:
+        if self._bound is not None:
+            return self._bound.five_constants()
+        l11 = self.X[:, 10:11]
+        l12 = self.X[:, 11:12]
+        return l12 * l12 - l11 * l11, 2.0 * l12, 2.0 * l11
+
+    def fourbar_angles(self) -> dict[str, FloatArray]:
+        """Raw θ3, θ4, θ7, θ8 (eqs. 11, 16 and their four-bar-2 forms)."""
+        x, y, X = self.x, self.y, self.X
+        out = {}
+        for (crank, pivot, tip), (c, r), (sc, sr), (nc, nr) in (
+            (("P2", "O4", "P4"), (2, 3), (self.signs.s3, self.signs.s4), ("theta3", "theta4")),
+            (("P6", "O8", "P8"), (6, 7), (self.signs.s7, self.signs.s8), ("theta7", "theta8")),
+        ):
+            bx, by = x[crank], y[crank]
+            ox, oy = x[pivot], y[pivot]
+            px, py = x[tip], y[tip]
+            with np.errstate(invalid="ignore"):
+                xr, xc = half_angle_denominators((ox - bx, oy - by), X[:, c:c + 1],
+                                                 X[:, r:r + 1])
+                out[nr] = raw_angle(px - ox, py - oy, xr)
+                if sc == -sr:
+                    out[nc] = raw_angle(px - bx, py - by, xc)
+                else:
+                    mx, my = mirror((px, py), (bx, by), (ox, oy))
+                    out[nc] = raw_angle(mx - bx, my - by, xc)
+        return out
+
+
+def _merge(a: FloatArray, rows: NDArray[np.intp], b: FloatArray) -> FloatArray:
+    out = np.array(a)
+    out[rows] = b
+    return out
+
+
+# --------------------------------------------------------------- full pose
 @dataclass(frozen=True)
 class EightBarPose:
     """Full position analysis of the eight-bar leg, arrays shaped like ``theta2``.
@@ -157,8 +600,8 @@ class EightBarPose:
     theta2 : ndarray
         Crank angles.
     theta3, theta4, theta7, theta8, theta11, theta12 : ndarray
-        Raw solved angles in (−2π, 2π] exactly as the paper's formula gives them
-        (eqs. 16, 11, 30, 25, 29); NaN where the loop does not close.
+        Raw angles in (−2π, 2π] as the paper's formula gives them (eqs. 16, 11,
+        30, 25, 29; :func:`raw_angle`); NaN where the loop does not close.
     theta9 : ndarray
         ``θ4 − a1`` (ternary link A).
     theta14 : ndarray
@@ -169,18 +612,16 @@ class EightBarPose:
         Joints: crank pivot, ground pivots, crank tips, rocker tips, ternary-A
         corner, five-bar joint, foot.
     radicand3, radicand4, radicand7, radicand8, radicand11, radicand12 : ndarray
-        ``A² + B² − C²`` of each solve (eq. 59); negative: does not close.
+        ``A² + B² − C²`` of each solve (eq. 59): the program's radicand of the dyad
+        (P4, P8, P11; one polynomial for both angles of a loop); negative: does not
+        close.
     a1, a2, a3, a4, a5, a6 : ndarray
         Interior angles of the ternary links (eqs. 42–45): a1 at O4 (l4, l9),
         a2 at Q (l10, l9), a3 at P4 (l10, l4); a4 at P11 (l12, l13), a5 at P8
-        (l12, l14), a6 at E (l14, l13); shape (..., 1).  NaN where the triangle
+        (l12, l14), a6 at E (l14, l13); one per design.  NaN where the triangle
         does not exist (cosine outside [−1, 1] by more than :data:`TRIANGLE_TOL`).
     triangle_margin_A, triangle_margin_B : ndarray
         Largest side minus the sum of the other two (<= 0: the triangle exists).
-    fourbar1, fourbar2 : FourBarPose
-        The two four-bar solutions.
-    fivebar : FiveBarDyad
-        The five-bar solution.
     lengths : ndarray, shape (..., 14)
         The link lengths ``l1 … l14`` analysed.
     signs : BranchSigns
@@ -221,9 +662,6 @@ class EightBarPose:
     a6: FloatArray
     triangle_margin_A: FloatArray
     triangle_margin_B: FloatArray
-    fourbar1: FourBarPose
-    fourbar2: FourBarPose
-    fivebar: FiveBarDyad
     lengths: FloatArray
     signs: BranchSigns
 
@@ -265,24 +703,28 @@ class EightBarPose:
         return ok
 
     def closure(self) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """Loop-closure residuals of four-bar 1, four-bar 2 and the five-bar (eqs. 2, 18).
+        """Loop-closure residuals of four-bar 1, four-bar 2 and the five-bar (eqs. 2, 18)
+        at the raw angles.
 
-        ``|P2 + l3·e^{jθ3} − P4|``, ``|P6 + l7·e^{jθ7} − P8|`` and
-        ``|Q + l11·e^{jθ11} − P8 − l12·e^{jθ12}|``, each angle taken from its own
-        solve (P4, P8 from the rocker side).
+        ``|P2 + l3·e^{jθ3} − O4 − l4·e^{jθ4}|``, ``|P6 + l7·e^{jθ7} − O8 −
+        l8·e^{jθ8}|`` and ``|Q + l11·e^{jθ11} − P8 − l12·e^{jθ12}|``: zero (to
+        rounding) where the loop closes and its two signs describe one assembly.
         """
-        l3 = self.lengths[..., 2:3]
-        l7 = self.lengths[..., 6:7]
-        r1 = np.abs(self.P2 + l3 * np.exp(1j * self.theta3) - self.P4)
-        r2 = np.abs(self.P6 + l7 * np.exp(1j * self.theta7) - self.P8)
-        return r1, r2, self.fivebar.closure
+        L = self.lengths
+        l3, l4, l7, l8, l11, l12 = (L[..., i : i + 1] for i in (2, 3, 6, 7, 10, 11))
+        with np.errstate(invalid="ignore"):
+            r1 = np.abs(self.P2 + l3 * np.exp(1j * self.theta3) - self.O4
+                        - l4 * np.exp(1j * self.theta4))
+            r2 = np.abs(self.P6 + l7 * np.exp(1j * self.theta7) - self.O8
+                        - l8 * np.exp(1j * self.theta8))
+            r3 = np.abs(self.Q + l11 * np.exp(1j * self.theta11) - self.P8
+                        - l12 * np.exp(1j * self.theta12))
+        return r1, r2, r3
 
 
-def _split(lengths: ArrayLike) -> list[FloatArray]:
-    L = np.asarray(lengths, dtype=float)
-    if L.shape[-1] != 14:
-        raise ValueError(f"lengths must have 14 entries (l1…l14) on the last axis, got {L.shape}")
-    return [L[..., i : i + 1] for i in range(14)]
+def _tri_angles(lengths: NDArray[np.float64]) -> FloatArray:
+    """Interior angles ``[[a2, a3, a1], [a6, a5, a4]]`` (n, 2, 3) from the clipped cosines."""
+    return np.arccos(ternary_cosines(lengths))
 
 
 def eightbar_pose(
@@ -293,435 +735,68 @@ def eightbar_pose(
     signs: BranchSigns = PAPER_SIGNS,
     origin: ArrayLike = 0.0,
 ) -> EightBarPose:
-    """Full position analysis of the eight-bar leg (seed 002 eqs. 1–32).
+    """Full position analysis of the eight-bar leg (seed 002 eqs. 1–32), on the program.
 
     Parameters
     ----------
-    lengths : array_like, shape (..., 14)
+    lengths : array_like, shape (14,) or (n, 14)
         ``l1 … l14``.
-    theta1, theta5 : array_like, shape (...)
+    theta1, theta5 : array_like, shape () or (n,)
         Angles of the ground links O → O4 and O → O8.
-    theta2 : array_like, shape (..., m)
+    theta2 : array_like, shape (m,) or (n, m)
         Crank angles (both cranks).
     signs : BranchSigns
         Root signs of the six solves; default the paper's.
-    origin : array_like of complex
+    origin : complex
         The crank pivot O (the paper's frame has O = 0; a rigid motion of the
         frame is ``origin`` plus the same rotation added to θ1, θ5 and θ2).
 
     Returns
     -------
     EightBarPose
-        Never raises on a non-assemblable design (NaN + negative radicand).
+        Arrays (m,) for one design, (n, m) for several.  Never raises on a
+        non-assemblable design (NaN + negative radicand).
     """
-    ls = _split(lengths)
-    l1, l2, l3, l4, l5, l6, l7, l8, l9, l10, l11, l12, l13, l14 = ls
-    t1 = np.asarray(theta1, dtype=float)[..., None]
-    t5 = np.asarray(theta5, dtype=float)[..., None]
-    theta2 = np.asarray(theta2, dtype=float)
-    O = np.asarray(origin, dtype=complex)[..., None]
+    L = np.asarray(lengths, dtype=float)
+    if L.shape[-1] != 14 or L.ndim > 2:
+        raise ValueError(f"lengths must have shape (14,) or (n, 14) (l1…l14), got {L.shape}")
+    one = L.ndim == 1
+    L2 = np.atleast_2d(L)
+    n = L2.shape[0]
+    t1 = np.broadcast_to(np.asarray(theta1, dtype=float), (n,))
+    t5 = np.broadcast_to(np.asarray(theta5, dtype=float), (n,))
+    t2 = np.asarray(theta2, dtype=float)
+    X = np.concatenate([L2, t1[:, None], t5[:, None]], axis=1)
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        # Joints from fourbar_pose (circuit sigma = −s4); the raw angles and the
-        # radicands of each solve from the paper's eqs. (8), (11), (15), (16).
-        fb1 = fourbar_pose(l1, l2, l3, l4, t1, theta2, -signs.s4, O.real, O.imag)
-        fb2 = fourbar_pose(l5, l6, l7, l8, t5, theta2, -signs.s8, O.real, O.imag)
-        t3, rad3, t4, rad4 = _fourbar_raw(l1, l2, l3, l4, t1, theta2, signs.s3, signs.s4)
-        t7, rad7, t8, rad8 = _fourbar_raw(l5, l6, l7, l8, t5, theta2, signs.s7, signs.s8)
-        O4 = fb1.D
-        O8 = fb2.D
-        P4 = fb1.C
-        P8 = fb2.C
-        # Ternary link A (eqs. 42, 44): a1 at O4 between l4 and l9.
-        a1 = _tri_angle(l4, l9, l10)
-        a2 = _tri_angle(l10, l9, l4)
-        a3 = _tri_angle(l10, l4, l9)
-        t9 = t4 - a1
-        # e^{jθ9} = e^{jθ4}·e^{−j·a1}, e^{jθ4} the rocker direction of the assembled loop.
-        Q = O4 + l9 * fb1.e4 * np.exp(-1j * a1)
-        # Five-bar (eqs. 18–29).
-        fv = fivebar_dyad(Q, l11, P8, l12, signs.s11, signs.s12)
-        # Ternary link B (eqs. 43, 45, 32): a5 at P8 between l12 and l14.
-        a4 = _tri_angle(l12, l13, l14)
-        a5 = _tri_angle(l12, l14, l13)
-        a6 = _tri_angle(l14, l13, l12)
-        t14 = TWO_PI - (a5 - fv.theta12)
-        e2 = np.exp(1j * theta2)
-        # Eq. (32); with s7 = −s8 e^{jθ7} is the coupler direction of the assembled loop.
-        e7 = fb2.e3 if signs.s7 == -signs.s8 else np.exp(1j * t7)
-        E = O + l6 * e2 + l7 * e7 + l14 * np.exp(1j * t14)
-        g15 = O8 - O4
-    shape = fv.theta12.shape
-
-    def b(a: ArrayLike) -> np.ndarray:
-        return np.broadcast_to(a, shape)
-
-    return EightBarPose(
-        theta2=b(theta2),
-        theta3=b(t3),
-        theta4=b(t4),
-        theta7=b(t7),
-        theta8=b(t8),
-        theta9=b(t9),
-        theta11=fv.theta11,
-        theta12=fv.theta12,
-        theta14=b(t14),
-        theta15=b(np.angle(g15)),
-        l15=b(np.abs(g15)),
-        O=b(O),
-        O4=b(O4),
-        O8=b(O8),
-        P2=b(fb1.B),
-        P6=b(fb2.B),
-        P4=b(P4),
-        P8=b(P8),
-        Q=b(Q),
-        P11=fv.P11,
-        E=b(E),
-        radicand3=b(rad3),
-        radicand4=b(rad4),
-        radicand7=b(rad7),
-        radicand8=b(rad8),
-        radicand11=fv.radicand11,
-        radicand12=fv.radicand12,
-        a1=a1,
-        a2=a2,
-        a3=a3,
-        a4=a4,
-        a5=a5,
-        a6=a6,
-        triangle_margin_A=triangle_margin(l4, l9, l10),
-        triangle_margin_B=triangle_margin(l12, l13, l14),
-        fourbar1=fb1,
-        fourbar2=fb2,
-        fivebar=fv,
-        lengths=np.asarray(lengths, dtype=float),
-        signs=signs,
-    )
-
-
-def _fourbar_raw(
-    r1: FloatArray,
-    r2: FloatArray,
-    r3: FloatArray,
-    r4: FloatArray,
-    theta1: FloatArray,
-    theta2: FloatArray,
-    s3: int,
-    s4: int,
-) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-    """Raw θ3, its radicand, raw θ4, its radicand, exactly as seed 002 computes them.
-
-    With ``d = r1·e^{jθ1} − r2·e^{jθ2}``: eq. (8) ``A = 2·r4·d_x``, ``B = 2·r4·d_y``,
-    ``C = |d|² + r4² − r3²`` and eq. (15) ``A = −2·r3·d_x``, ``B = −2·r3·d_y``,
-    ``C = |d|² + r3² − r4²``, each through
-    :func:`~mechsynth.kinematics.loops.solve_trig` (eqs. 11, 16) with its sign.
-    """
-    d = r1 * np.exp(1j * theta1) - r2 * np.exp(1j * theta2)
-    dx = d.real
-    dy = d.imag
-    dd = dx * dx + dy * dy
-    t3, rad3 = solve_trig(-2.0 * r3 * dx, -2.0 * r3 * dy, dd + r3 * r3 - r4 * r4, s3)
-    t4, rad4 = solve_trig(2.0 * r4 * dx, 2.0 * r4 * dy, dd + r4 * r4 - r3 * r3, s4)
-    return t3, rad3, t4, rad4
-
-
-class EightBarCore(NamedTuple):
-    """What the optimiser needs from one evaluation (lean path, :func:`eightbar_core`).
-
-    Points are kept as separate x / y arrays (the hot path never needs the
-    complex form); the properties :attr:`P4`, :attr:`P8`, :attr:`Q`,
-    :attr:`P11` and :attr:`E` return them as complex numbers.  The arrays are
-    transposed (non-contiguous) views of the internal layout, which keeps the
-    designs on the contiguous axis.
-
-    Attributes
-    ----------
-    P48x, P48y : ndarray, shape (n, 2, m)
-        ``[P4, P8]`` (rocker tips).
-    Qx, Qy, P11x, P11y, Ex, Ey : ndarray, shape (n, m)
-        Ternary-A corner, five-bar joint (from the l12 side), foot.
-    theta11, theta12 : ndarray, shape (n, m)
-        Raw five-bar angles (eqs. 29, 25) in (−2π, 2π].
-    rad_fourbar : ndarray, shape (n, 2, m)
-        Radicand of four-bar 1 and 2: the θ3 and θ4 radicands of eqs. (15)
-        and (8) (likewise θ7, θ8) are one polynomial in ``|d|²`` (16 × the
-        squared area of the triangle |d|, coupler, rocker), computed once as
-        ``|d|²·(2(r3² + r4²) − |d|²) − (r3² − r4²)²``.
-    rad_fivebar : ndarray, shape (n, m)
-        Radicand of the five-bar, shared by θ11 and θ12 (eqs. 25, 29) likewise.
-    cos_opp : ndarray, shape (n, 2, 3)
-        Law-of-cosines cosine of the angle opposite each side of the ternary
-        links, sides ``(l4, l9, l10)`` and ``(l12, l13, l14)``: row 0 is
-        ``[cos a2, cos a3, cos a1]``, row 1 ``[cos a6, cos a5, cos a4]``;
-        clipped as :func:`clipped_cosine` (NaN: no triangle).
-    sides : ndarray, shape (n, 2, 3)
-        Those sides.
-    """
-
-    P48x: FloatArray
-    P48y: FloatArray
-    Qx: FloatArray
-    Qy: FloatArray
-    P11x: FloatArray
-    P11y: FloatArray
-    Ex: FloatArray
-    Ey: FloatArray
-    theta11: FloatArray
-    theta12: FloatArray
-    rad_fourbar: FloatArray
-    rad_fivebar: FloatArray
-    cos_opp: FloatArray
-    sides: FloatArray
-
-    @property
-    def P4(self) -> ComplexArray:
-        """Rocker tip of four-bar 1, complex."""
-        return self.P48x[:, 0] + 1j * self.P48y[:, 0]
-
-    @property
-    def P8(self) -> ComplexArray:
-        """Rocker tip of four-bar 2, complex."""
-        return self.P48x[:, 1] + 1j * self.P48y[:, 1]
-
-    @property
-    def Q(self) -> ComplexArray:
-        """Ternary-A corner, complex."""
-        return self.Qx + 1j * self.Qy
-
-    @property
-    def P11(self) -> ComplexArray:
-        """Five-bar joint, complex."""
-        return self.P11x + 1j * self.P11y
-
-    @property
-    def E(self) -> ComplexArray:
-        """Foot point, complex."""
-        return self.Ex + 1j * self.Ey
-
-    @property
-    def radicands(self) -> FloatArray:
-        """Radicands of the θ3, θ4, θ7, θ8, θ11, θ12 solves, shape (n, 6, m)."""
-        f = self.rad_fourbar
-        v = self.rad_fivebar
-        return np.stack([f[:, 0], f[:, 0], f[:, 1], f[:, 1], v, v], axis=1)
-
-
-# Columns of the design block [l1 … l14] gathered for the stacked four-bars.
-_FB_GROUND = [0, 4]
-_FB_CRANK = [1, 5]
-_FB_COUPLER = [2, 6]
-_FB_ROCKER = [3, 7]
-_TRI_SIDES = [3, 8, 9, 11, 12, 13]  # (l4, l9, l10), (l12, l13, l14)
-
-
-def eightbar_core(
-    lengths: NDArray[np.float64],
-    theta1: NDArray[np.float64],
-    theta5: NDArray[np.float64],
-    theta2: NDArray[np.float64],
-    signs: BranchSigns = PAPER_SIGNS,
-) -> EightBarCore:
-    """Lean, stacked evaluation of the eight-bar leg for a population.
-
-    Mathematically identical to :func:`eightbar_pose` (tested against it); call
-    it inside ``np.errstate(invalid="ignore", divide="ignore")``.
-
-    Parameters
-    ----------
-    lengths : ndarray, shape (n, 14)
-    theta1, theta5 : ndarray, shape (n,)
-    theta2 : ndarray, shape (n, m)
-    signs : BranchSigns
-
-    Notes
-    -----
-    Real arithmetic on contiguous arrays, both four-bars stacked in (n, 2, m),
-    and one (vectorised) ``tan`` as the only trigonometric call per position:
-
-    * ``cos θ2 = (1 − τ²)/(1 + τ²)``, ``sin θ2 = 2τ/(1 + τ²)``, ``τ = tan(θ2/2)``.
-    * Four-bar (eqs. 8, 15): with ``d = O_g − r2·e^{jθ2}`` (crank tip to rocker
-      pivot), the rocker tip of circuit ``σ = −s4`` is
-      ``P = O_g + d·(c3/(2|d|²) − 1 + jσ·√rad/(2|d|²))`` with
-      ``c3 = |d|² + r3² − r4²``, the same point as the θ4 root of eq. (11)
-      with sign s4 (circle–circle intersection, cf.
-      :func:`~mechsynth.kinematics.loops.circle_intersection`).
-    * Ternary A: ``Q = O4 + (l9/l4)·e^{−j·a1}·(P4 − O4)`` (θ9 = θ4 − a1), with
-      ``e^{−j·a} = cos a − j·√(1 − cos² a)``.
-    * Five-bar (eqs. 22, 25, 28, 29) on ``w = P8 − Q``; the raw θ11, θ12 come
-      from ``2·atan2(−B + s·√rad, C − A)``, ``e^{jθ12} = (X + jY)²/(X² + Y²)``.
-    * Foot (eq. 32): ``E = P6 + l7·e^{jθ7} + l14·e^{jθ14}``; when
-      ``s7 = −s8`` the first two terms are the rocker tip P8 itself, otherwise
-      θ7's own root is used.  ``e^{jθ14} = e^{jθ12}·e^{−j·a5}``.
-    """
-    # Internally every per-position array is (m, n) or (m, 2, n): designs on the
-    # contiguous axis, so per-design constants broadcast along long inner loops.
-    n = theta2.shape[0]
-    LT = np.ascontiguousarray(lengths.T)  # (14, n)
-    # Ternary links (eqs. 42–45), cosines of the angles opposite each side, (2, 3, n).
-    S = LT[_TRI_SIDES].reshape(2, 3, n)
-    sq = S * S
-    cos_opp = sq.sum(axis=1, keepdims=True) - 2.0 * sq
-    cos_opp *= S
-    cos_opp /= 2.0 * S.prod(axis=1, keepdims=True)
-    cos_opp = np.where(
-        np.abs(cos_opp) <= 1.0 + TRIANGLE_TOL, np.minimum(np.maximum(cos_opp, -1.0), 1.0), np.nan
-    )
-    ca = cos_opp[[0, 1], [2, 1]]  # cos a1, cos a5: (2, n)
-    sa = np.sqrt(1.0 - ca * ca)
-    # Per-design constants, (2, n): ground pivots and four-bar lengths.
-    tg = np.empty((2, n))
-    tg[0] = theta1
-    tg[1] = theta5
-    Lg = LT[_FB_GROUND]
-    Gx = Lg * np.cos(tg)
-    Gy = Lg * np.sin(tg)
-    r2 = LT[_FB_CRANK]
-    r3s = np.square(LT[_FB_COUPLER])
-    r4s = np.square(LT[_FB_ROCKER])
-    K1 = r3s - r4s
-    A1 = 2.0 * (r3s + r4s)
-    K1s = K1 * K1
-    # cos θ2, sin θ2 from τ = tan(θ2/2), (m, n).
-    tau = np.multiply(theta2.T, 0.5, order="C")
-    np.tan(tau, out=tau)
-    tt = tau * tau
-    inv2 = tt + 1.0
-    np.divide(1.0, inv2, out=inv2)
-    c2 = np.subtract(1.0, tt, out=tt)
-    c2 *= inv2
-    s2 = tau
-    s2 *= inv2
-    s2 *= 2.0
-    c2b = c2[:, None, :]
-    s2b = s2[:, None, :]
-    # d = O_g − crank tip, stacked (m, 2, n).
-    dx = r2 * c2b
-    np.subtract(Gx, dx, out=dx)
-    dy = r2 * s2b
-    np.subtract(Gy, dy, out=dy)
-    dd = dx * dx
-    dd += dy * dy
-    # Radicand of eqs. (8)/(15): |d|²·(2(r3² + r4²) − |d|²) − (r3² − r4²)².
-    rad = A1 - dd
-    rad *= dd
-    rad -= K1s
-    # Rocker tips: P − O_g = d·(a + jσb), a = c3/(2dd) − 1 = K1/(2dd) − 1/2, b = √rad/(2dd).
-    inv = np.divide(0.5, dd)
-    bb = np.sqrt(rad)
-    bb *= inv
-    sig = (-signs.s4, -signs.s8)
-    if sig[0] != sig[1]:
-        bb *= np.array(sig, dtype=float)[:, None]
-    elif sig[0] < 0:
-        np.negative(bb, out=bb)
-    aa = inv
-    aa *= K1
-    aa -= 0.5
-    P48x = dx * aa
-    P48x -= dy * bb
-    P48y = dy * aa
-    P48y += dx * bb
-    # Ternary A: Q = O4 + κ·(P4 − O4), κ = (l9/l4)·e^{−j a1}.
-    q = LT[8] / LT[3]
-    kx = q * ca[0]
-    ky = -q * sa[0]
-    u = P48x[:, 0]
-    v = P48y[:, 0]
-    Qx = u * kx
-    Qx -= v * ky
-    Qx += Gx[0]
-    Qy = v * kx
-    Qy += u * ky
-    Qy += Gy[0]
-    P48x += Gx
-    P48y += Gy
-    # Foot base P6 + l7·e^{jθ7}.
-    if signs.s7 == -signs.s8:
-        bx = P48x[:, 1]
-        by = P48y[:, 1]
-    else:  # θ7 from its own root (eq. 30): A = −k3·dx, B = −k3·dy, C = c3.
-        k3 = 2.0 * LT[6]
-        y7 = signs.s7 * np.sqrt(rad[:, 1]) + k3 * dy[:, 1]
-        x7 = dd[:, 1] + K1[1] + k3 * dx[:, 1]
-        n7 = x7 * x7 + y7 * y7
-        bx = LT[5] * c2 + LT[6] * (x7 * x7 - y7 * y7) / n7
-        by = LT[5] * s2 + LT[6] * 2.0 * x7 * y7 / n7
-    # Five-bar: w = P8 − Q.
-    wx = P48x[:, 1] - Qx
-    wy = P48y[:, 1] - Qy
-    ww = wx * wx
-    ww += wy * wy
-    l11 = LT[10]
-    l12 = LT[11]
-    l11s = l11 * l11
-    l12s = l12 * l12
-    dl = l12s - l11s
-    # Radicand of eqs. (25)/(29), shared: ww·(2(l11² + l12²) − ww) − (l12² − l11²)².
-    rad5 = 2.0 * (l11s + l12s) - ww
-    rad5 *= ww
-    rad5 -= dl * dl
-    root = np.sqrt(rad5)
-    k12 = 2.0 * l12
-    k11 = 2.0 * l11
-    # θ12 = 2·atan2(Y12, X12): eq. (22), A = k12·wx, B = k12·wy, C = ww + dl.
-    y12 = k12 * wy
-    if signs.s12 < 0:
-        y12 += root
-        np.negative(y12, out=y12)
+        m = LegProgram(signs)(X, t2)
+        o = complex(origin)
+        pts = {k: m.point(k) + o for k in LEG_JOINTS}
+        t12, t11 = m.theta12_theta11()
+        fb = m.fourbar_angles()
+        ang = _tri_angles(L2)  # (n, 2, 3)
+        a2, a3, a1 = (ang[:, 0, i : i + 1] for i in range(3))
+        a6, a5, a4 = (ang[:, 1, i : i + 1] for i in range(3))
+        g15 = pts["O8"] - pts["O4"]
+        rad4 = m.radicand["P4"]
+        rad8 = m.radicand["P8"]
+        rad12 = m.radicand["P11"]
+        vals = {
+            "theta2": np.broadcast_to(t2, m.shape),
+            "theta3": fb["theta3"], "theta4": fb["theta4"], "theta7": fb["theta7"],
+            "theta8": fb["theta8"], "theta9": fb["theta4"] - a1, "theta11": t11,
+            "theta12": t12, "theta14": TWO_PI - (a5 - t12), "theta15": np.angle(g15),
+            "l15": np.abs(g15), **pts,
+            "radicand3": rad4, "radicand4": rad4, "radicand7": rad8, "radicand8": rad8,
+            "radicand11": rad12, "radicand12": rad12,
+        }
+        tri = {"a1": a1, "a2": a2, "a3": a3, "a4": a4, "a5": a5, "a6": a6,
+               "triangle_margin_A": triangle_margin(L2[:, 3:4], L2[:, 8:9], L2[:, 9:10]),
+               "triangle_margin_B": triangle_margin(L2[:, 11:12], L2[:, 12:13],
+                                                    L2[:, 13:14])}
+    if one:
+        vals = {k: np.asarray(v)[0] for k, v in vals.items()}
+        tri = {k: v[0] for k, v in tri.items()}
     else:
-        np.subtract(root, y12, out=y12)
-    x12 = ww + dl
-    x12 -= k12 * wx
-    # θ11 = 2·atan2(Y11, X11): eq. (28), A = −k11·wx, B = −k11·wy, C = ww − dl.
-    y11 = k11 * wy
-    if signs.s11 < 0:
-        y11 -= root
-    else:
-        y11 += root
-    x11 = ww - dl
-    x11 += k11 * wx
-    t12 = np.arctan2(y12, x12)
-    t12 *= 2.0
-    t11 = np.arctan2(y11, x11)
-    t11 *= 2.0
-    # e^{jθ12} = ((X² − Y²) + j·2XY)/(X² + Y²).
-    sin12 = x12 * y12
-    x12 *= x12
-    y12 *= y12
-    nn = x12 + y12
-    np.divide(2.0, nn, out=nn)
-    sin12 *= nn
-    cos12 = x12
-    cos12 -= y12
-    nn *= 0.5
-    cos12 *= nn
-    P11x = l12 * cos12
-    P11x += P48x[:, 1]
-    P11y = l12 * sin12
-    P11y += P48y[:, 1]
-    # E = base + l14·e^{−j a5}·e^{jθ12}.
-    ex = LT[13] * ca[1]
-    ey = -LT[13] * sa[1]
-    Ex = ex * cos12
-    Ex -= ey * sin12
-    Ex += bx
-    Ey = ex * sin12
-    Ey += ey * cos12
-    Ey += by
-    # Back to the documented (n, …) shapes (views, no copy).
-    return EightBarCore(
-        P48x.transpose(2, 1, 0),
-        P48y.transpose(2, 1, 0),
-        Qx.T,
-        Qy.T,
-        P11x.T,
-        P11y.T,
-        Ex.T,
-        Ey.T,
-        t11.T,
-        t12.T,
-        rad.transpose(2, 1, 0),
-        rad5.T,
-        cos_opp.transpose(2, 0, 1),
-        S.transpose(2, 0, 1),
-    )
+        vals = {k: np.array(v) for k, v in vals.items()}
+    return EightBarPose(**vals, **tri, lengths=L, signs=signs)
+

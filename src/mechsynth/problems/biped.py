@@ -1,7 +1,11 @@
 """Seed 002: dimensional synthesis of the eight-bar biped leg (Pantoja-García et al. 2017).
 
 The model is the one of /work/shared/specs/biped-eight-bar.md, the reading
-under which the paper's Table 6 designs reproduce its Tables 4/5.
+under which the paper's Table 6 designs reproduce its Tables 4/5.  Its
+kinematics are the shipped linkage description ``eightbar_leg`` compiled into a
+vectorised program, read with the paper's conventions (raw angles, branch signs,
+the rounding allowance of the ternary links) by
+:class:`~mechsynth.kinematics.legs.LegProgram`.
 
 Design vector (eq. 33), 17 + n entries (37 with the paper's n = 20)::
 
@@ -16,8 +20,9 @@ crank angle θ2^k and the desired point Ē_k (eqs. 34–35, spec reading):
 * k = n: ``(x_ini, y_ini)`` (first stance point of the paper's numbering).
 
 Constraints (``g <= 0`` satisfied), section 3.3 as printed and as reconstructed
-by the spec; "imaginary" ones (Definition 1) are the triangle and radicand
-constraints:
+by the spec, each declared once (:meth:`BipedProblem._declare`: name, kind,
+source, unit, description and the function that computes it); "imaginary" ones
+(Definition 1) are the triangle and radicand constraints:
 
 ===========================  ==========  =======================================
 block                        kind        source
@@ -32,17 +37,23 @@ mu5_max[k] / mu5_min[k]      infeasible  eq. 54 / spec; k in {n, 1 … n_a − 1
 P4y/P8y/P11y_min[k]          infeasible  eq. 56 (P11) / spec (P4, P8); all k
 ===========================  ==========  =======================================
 
+The radicands are the program's dyad radicands: P4's is eq. (59) for θ3 and θ4
+(one polynomial, ``4·l4²·|d|² − (|d|² + l4² − l3²)²`` with ``d = O4 − P2``), P8's
+for θ7 and θ8, P11's for θ11 and θ12.  μ5 reads the raw angles of
+:meth:`~mechsynth.kinematics.legs.LegMotion.theta12_theta11`.
+
 Crank angles as variables or solved (``cranks``).  ``cranks="variables"``
 (default) is the paper's 37-variable problem.  With ``cranks="solved"`` the
 design vector is the 17 dimensions ``[l1 … l14, θ1, θ5, x_ini]`` and each θ2^k
-is solved per target point by :meth:`BipedProblem.solve_cranks` (the closest
-foot point of a crank turn that meets that position's own constraints); ``J``
-and every ``g`` column are then those of the paper's problem at the expanded
-37-vector (:meth:`BipedProblem.full_design`), the same numbers.  The θ2^k
-enter only the objective and their own position's constraints (radicands,
-five-bar transmission at the stance set, morphology), so the inner problem
-separates into one 1-D problem per point; the outer search no longer has to
-find 20 crank angles in step with the dimensions.
+is solved per target point by :meth:`BipedProblem.solve_cranks`: the generic
+solved-input service (:func:`~mechsynth.kinematics.solve.solve_inputs`) with the
+biped's position constraints as its penalty, then the biped's constraint-edge
+section.  ``J`` and every ``g`` column are then those of the paper's problem at
+the expanded 37-vector (:meth:`BipedProblem.full_design`), the same numbers.
+The θ2^k enter only the objective and their own position's constraints
+(radicands, five-bar transmission at the stance set, morphology), so the inner
+problem separates into one 1-D problem per point; the outer search no longer
+has to find 20 crank angles in step with the dimensions.
 
 Bounds (eq. 61, Table 3) are the algorithm's business, not g columns:
 lengths in ``[0, length_max]`` (0.2 m reproduces the paper; Table 3 prints 0.5),
@@ -52,23 +63,28 @@ angles in ``[0, 2π]``, ``x_ini`` in ``[−0.5, 0.5]``.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
-from typing import Any
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..kinematics.legs import (
+    LEG_JOINTS,
     PAPER_SIGNS,
     TRIANGLE_TOL,
     BranchSigns,
     EightBarPose,
-    clipped_cosine,
-    eightbar_core,
+    LegMotion,
+    LegProgram,
     eightbar_pose,
 )
-from .base import Constraint, DesignError, Problem, finite_setting
+from ..kinematics.solve import SolvedInputs, scores_at, solve_inputs
+from .base import DesignError, Problem, finite_setting
 from .biped_data import TABLE4_J_BEST, TABLE5, TABLE6, TABLE6_CASE7_L8_AS_PRINTED
+from .constraints import ConstraintSet, Declared
+from .report import DesignReport, PointPair, Pose, constraint_rows
 
 __all__ = ["BipedProblem", "desired_trajectory", "table6_design", "verify_published"]
 
@@ -79,6 +95,8 @@ CRANKS = ("variables", "solved")
 N_DIMENSIONS = 17
 #: score offset of a crank sample that violates its position's constraints
 _INFEASIBLE = 1e6
+#: finite-difference step of the crank-angle Newton steps [rad]
+_NEWTON_STEP = 1e-3
 #: sectioning of an interval towards a constraint edge of the crank turn: steps, and
 #: points per step (each step shrinks it 9-fold: 5°/9^4 ≈ 0.0008°)
 _EDGE_SECTIONS = 4
@@ -88,6 +106,9 @@ THREE_QUARTER_PI = 0.75 * math.pi
 
 _LINK_NAMES = tuple(f"l{i}" for i in range(1, 15))
 _TRI_SIDES = [3, 8, 9, 11, 12, 13]  # ternary links A (l4, l9, l10) and B (l12, l13, l14)
+#: links of the leg drawn as bars from their first joint (the frame, and the crank shaft
+#: whose joints O, P2, P6 are collinear); the others with three joints are plates.
+_STAR_LINKS = ("ground", "crank")
 
 # Grashof / crank-rocker conditions (eqs. 36–41) as a matrix on [l1 … l8].
 _GRASHOF = np.zeros((8, 6))
@@ -99,6 +120,10 @@ del _j, _base, _col, _coef
 # Transmission extremes: BD = r1 ∓ r2 for [μ_min, μ_max]; g = [π/4 − μ_min, μ_max − 3π/4].
 _MINUS_PLUS = np.array([-1.0, 1.0])
 _MU_OFFSET_T = np.array([QUARTER_PI, -THREE_QUARTER_PI])[:, None, None]
+#: columns of the per-design block (:meth:`BipedProblem._design_block`)
+_DESIGN_COLUMNS = {"grashof": slice(0, 6), "transmission": slice(6, 10),
+                   "triangle_margin": slice(10, 12), "angle_sum_low": slice(12, 14),
+                   "angle_sum_high": slice(14, 16)}
 
 
 def desired_trajectory(
@@ -138,6 +163,27 @@ def desired_trajectory(
     x[-1] = 0.0
     y[-1] = y_ini
     return (x + 1j * y) + np.asarray(x_ini, dtype=float)[..., None]
+
+
+@dataclass
+class _Context:
+    """What the declared constraints read for one block of designs (n, 37 expanded).
+
+    ``design``: the per-design block (n, 16) (:meth:`BipedProblem._design_block`);
+    ``motion``: the leg at the designs' crank angles; the per-position arrays (n, m)
+    are computed from it once: negated radicands, morphology heights, and the raw
+    ``θ12 − θ11`` at the stance set (n, len(stance_k)).
+    """
+
+    design: NDArray[np.float64]
+    motion: LegMotion
+    neg_rad4: NDArray[np.float64]
+    neg_rad8: NDArray[np.float64]
+    neg_rad12: NDArray[np.float64]
+    dth: NDArray[np.float64]
+    p4y: NDArray[np.float64]
+    p8y: NDArray[np.float64]
+    p11y: NDArray[np.float64]
 
 
 class BipedProblem(Problem):
@@ -236,6 +282,8 @@ class BipedProblem(Problem):
                 "branch_signs must be a BranchSigns or a mapping, "
                 f"got {type(branch_signs).__name__}"
             )
+        #: the leg's kinematics: the compiled description with the paper's conventions
+        self.leg = LegProgram(self.branch_signs)
 
         n = self.n_positions
         self.full_variables = (
@@ -252,7 +300,6 @@ class BipedProblem(Problem):
         nv = N_DIMENSIONS if cranks == "solved" else N_DIMENSIONS + n
         self.variables = self.full_variables[:nv]
         self.lower, self.upper = lower[:nv], upper[:nv]
-        self._crank_grid = np.arange(self.crank_samples) * (TWO_PI / self.crank_samples)
         self._target0 = desired_trajectory(
             0.0, self.step_length, self.swing_height, self.n_stance, self.n_swing, self.y_ini
         )
@@ -262,7 +309,26 @@ class BipedProblem(Problem):
         # k = n (paper point 1), then k = 1 … n_a − 1.
         self.stance_k = (n, *range(1, self.n_stance))
         self._stance_idx = np.array([k - 1 for k in self.stance_k])
-        self._build_constraints()
+        #: penalty class of each position in the crank search: 1 at the stance set
+        #: (its μ5 counts), 0 elsewhere
+        self._crank_classes = np.isin(np.arange(n), self._stance_idx).astype(np.intp)
+        self.constraint_set = self._declare()
+        self.constraints = self.constraint_set.columns
+        layout: list[Any] = []
+        col = 0
+        for d in self.constraint_set.declared:
+            i = getattr(d.compute, "design_column", None)
+            if i == col and layout and layout[-1][0] is None and layout[-1][1].stop == col:
+                layout[-1] = (None, slice(0, col + 1), None)  # a run of design columns
+            elif i == col == 0:
+                layout.append((None, slice(0, 1), None))
+            else:
+                layout.append((d, col if d.labels is None else slice(col, col + d.width),
+                               () if d.labels is None else (d.width,)))
+            col += d.width
+        self._layout = tuple(layout)
+        self._imaginary_mask = np.array([c.kind == "imaginary" for c in self.constraints],
+                                        dtype=bool)
 
     # ---------------------------------------------------------------- settings
     @property
@@ -290,134 +356,88 @@ class BipedProblem(Problem):
         return self._target0 + np.asarray(x_ini, dtype=float)[..., None]
 
     # ------------------------------------------------------------- constraints
-    def _build_constraints(self) -> None:
-        n = self.n_positions
-        ks = range(1, n + 1)
-        cons: list[Constraint] = []
-        units: list[str] = []
-        self._slices: dict[str, slice] = {}
-
-        def block(key: str, items: list[Constraint], unit: str) -> None:
-            start = len(cons)
-            cons.extend(items)
-            units.extend([unit] * len(items))
-            self._slices[key] = slice(start, len(cons))
-
-        C = Constraint
-        block(
-            "grashof",
-            [
-                C("grashof_g1", "infeasible", "seed 002 eq. 36",
-                  "four-bar 1 Grashof: l2 + l1 − l3 − l4 < 0 [m]"),
-                C("grashof_g2", "infeasible", "reconstructed (spec)",
-                  "four-bar 1 crank-rocker: l2 + l4 − l1 − l3 < 0 [m]"),
-                C("grashof_g3", "infeasible", "seed 002 eq. 38",
-                  "four-bar 1 crank-rocker: l2 + l3 − l1 − l4 < 0 [m]"),
-                C("grashof_g4", "infeasible", "reconstructed (spec)",
-                  "four-bar 2 Grashof: l6 + l5 − l7 − l8 < 0 [m]"),
-                C("grashof_g5", "infeasible", "reconstructed (spec)",
-                  "four-bar 2 crank-rocker: l6 + l8 − l5 − l7 < 0 [m]"),
-                C("grashof_g6", "infeasible", "reconstructed (spec)",
-                  "four-bar 2 crank-rocker: l6 + l7 − l5 − l8 < 0 [m]"),
-            ],
-            "m",
-        )
-        block(
-            "transmission",
-            [
-                C("mu_min_4r1", "infeasible", "seed 002 eq. 50",
-                  "four-bar 1: π/4 − acos((l3² + l4² − (l1 − l2)²)/(2·l3·l4)) <= 0 [rad]"),
-                C("mu_max_4r1", "infeasible", "seed 002 eq. 51",
-                  "four-bar 1: acos((l3² + l4² − (l1 + l2)²)/(2·l3·l4)) − 3π/4 <= 0 [rad]"),
-                C("mu_min_4r2", "infeasible", "seed 002 eq. 52",
-                  "four-bar 2: π/4 − acos((l7² + l8² − (l5 − l6)²)/(2·l7·l8)) <= 0 [rad]"),
-                C("mu_max_4r2", "infeasible", "seed 002 eq. 53",
-                  "four-bar 2: acos((l7² + l8² − (l5 + l6)²)/(2·l7·l8)) − 3π/4 <= 0 [rad]"),
-            ],
-            "rad",
-        )
-        tri_eq = "seed 002 eqs. 42–45 (triangle inequality: domain of the law-of-cosines angles)"
-        block(
-            "triangle_margin",
-            [
-                C("triangle_A", "imaginary", tri_eq,
-                  "ternary link A {l4, l9, l10}: longest side − sum of the others "
-                  "− 1e-12·perimeter (rounding allowance) <= 0 [m]"),
-                C("triangle_B", "imaginary", tri_eq,
-                  "ternary link B {l12, l13, l14}: longest side − sum of the others "
-                  "− 1e-12·perimeter (rounding allowance) <= 0 [m]"),
-            ],
-            "m",
-        )
-        block(
-            "angle_sum_low",
-            [
-                C("angle_sum_A_low", "imaginary", "seed 002 eq. 46",
-                  "−(a1 + a2 + a3 − π) − Tol_h <= 0 [rad] (NaN: no triangle)"),
-                C("angle_sum_B_low", "imaginary", "seed 002 eq. 48",
-                  "−(a4 + a5 + a6 − π) − Tol_h <= 0 [rad] (NaN: no triangle)"),
-            ],
-            "rad",
-        )
-        block(
-            "angle_sum_high",
-            [
-                C("angle_sum_A_high", "imaginary", "seed 002 eq. 47",
-                  "(a1 + a2 + a3 − π) − Tol_h <= 0 [rad] (NaN: no triangle)"),
-                C("angle_sum_B_high", "imaginary", "seed 002 eq. 49",
-                  "(a4 + a5 + a6 − π) − Tol_h <= 0 [rad] (NaN: no triangle)"),
-            ],
-            "rad",
-        )
-        rad_items: list[Constraint] = []
-        for ang, eq, what in (
-            ("theta3", "seed 002 eq. 59", "four-bar 1 coupler"),
-            ("theta4", "seed 002 eq. 59", "four-bar 1 rocker"),
-            ("theta7", "seed 002 eq. 59", "four-bar 2 coupler"),
-            ("theta8", "seed 002 eq. 59", "four-bar 2 rocker"),
-            ("theta11", "reconstructed (spec): eq. 59 for the five-bar (eq. 29)", "five-bar l11"),
-            ("theta12", "reconstructed (spec): eq. 59 for the five-bar (eq. 25)", "five-bar l12"),
-        ):
-            for k in ks:
-                rad_items.append(
-                    C(f"radicand_{ang}[{k}]", "imaginary", eq,
-                      f"{what} solve closes at θ2^{k}: −(A² + B² − C²) <= 0 [m⁴]")
-                )
-        block("radicand", rad_items, "m^4")
-        block(
-            "mu5_max",
-            [
-                C(f"mu5_max[{k}]", "infeasible", "seed 002 eq. 54",
-                  f"five-bar at stance θ2^{k}: θ12 − θ11 + 2π − 3π/4 <= 0 [rad] (raw angles)")
-                for k in self.stance_k
-            ],
-            "rad",
-        )
-        block(
-            "mu5_min",
-            [
-                C(f"mu5_min[{k}]", "infeasible", "reconstructed (spec)",
-                  f"five-bar at stance θ2^{k}: π/4 − (θ12 − θ11 + 2π) <= 0 [rad] (raw angles)")
-                for k in self.stance_k
-            ],
-            "rad",
-        )
+    def _declare(self) -> ConstraintSet:
+        """Every constraint, declared once: name, kind, source, unit, description, compute."""
+        ks = tuple(str(k) for k in range(1, self.n_positions + 1))
+        stance = tuple(str(k) for k in self.stance_k)
         floor = self.morphology_floor
-        morph: list[Constraint] = []
-        for joint, eq in (
-            ("P4", "reconstructed (spec)"),
-            ("P8", "reconstructed (spec)"),
-            ("P11", "seed 002 eq. 56 (all positions: spec)"),
-        ):
-            for k in ks:
-                morph.append(
-                    C(f"{joint}y_min[{k}]", "infeasible", eq,
-                      f"joint {joint} above the ground at θ2^{k}: {floor} − {joint}_y < 0 [m]")
-                )
-        block("morphology", morph, "m")
-        self.constraints = tuple(cons)
-        self._units = tuple(units)
-        self._imaginary_mask = np.array([c.kind == "imaginary" for c in cons], dtype=bool)
+        D = Declared
+
+        def design(i: int) -> Callable[[_Context], NDArray[np.float64]]:
+            def column(c: _Context) -> NDArray[np.float64]:
+                return c.design[:, i]
+
+            column.design_column = i  # type: ignore[attr-defined]
+            return column
+
+        tri = "seed 002 eqs. 42–45 (triangle inequality: domain of the law-of-cosines angles)"
+        out = [
+            D("grashof_g1", "infeasible", "seed 002 eq. 36", "m",
+              "four-bar 1 Grashof: l2 + l1 − l3 − l4 < 0 [m]", design(0)),
+            D("grashof_g2", "infeasible", "reconstructed (spec)", "m",
+              "four-bar 1 crank-rocker: l2 + l4 − l1 − l3 < 0 [m]", design(1)),
+            D("grashof_g3", "infeasible", "seed 002 eq. 38", "m",
+              "four-bar 1 crank-rocker: l2 + l3 − l1 − l4 < 0 [m]", design(2)),
+            D("grashof_g4", "infeasible", "reconstructed (spec)", "m",
+              "four-bar 2 Grashof: l6 + l5 − l7 − l8 < 0 [m]", design(3)),
+            D("grashof_g5", "infeasible", "reconstructed (spec)", "m",
+              "four-bar 2 crank-rocker: l6 + l8 − l5 − l7 < 0 [m]", design(4)),
+            D("grashof_g6", "infeasible", "reconstructed (spec)", "m",
+              "four-bar 2 crank-rocker: l6 + l7 − l5 − l8 < 0 [m]", design(5)),
+            D("mu_min_4r1", "infeasible", "seed 002 eq. 50", "rad",
+              "four-bar 1: π/4 − acos((l3² + l4² − (l1 − l2)²)/(2·l3·l4)) <= 0 [rad]",
+              design(6)),
+            D("mu_max_4r1", "infeasible", "seed 002 eq. 51", "rad",
+              "four-bar 1: acos((l3² + l4² − (l1 + l2)²)/(2·l3·l4)) − 3π/4 <= 0 [rad]",
+              design(7)),
+            D("mu_min_4r2", "infeasible", "seed 002 eq. 52", "rad",
+              "four-bar 2: π/4 − acos((l7² + l8² − (l5 − l6)²)/(2·l7·l8)) <= 0 [rad]",
+              design(8)),
+            D("mu_max_4r2", "infeasible", "seed 002 eq. 53", "rad",
+              "four-bar 2: acos((l7² + l8² − (l5 + l6)²)/(2·l7·l8)) − 3π/4 <= 0 [rad]",
+              design(9)),
+            D("triangle_A", "imaginary", tri, "m",
+              "ternary link A {l4, l9, l10}: longest side − sum of the others "
+              "− 1e-12·perimeter (rounding allowance) <= 0 [m]", design(10)),
+            D("triangle_B", "imaginary", tri, "m",
+              "ternary link B {l12, l13, l14}: longest side − sum of the others "
+              "− 1e-12·perimeter (rounding allowance) <= 0 [m]", design(11)),
+            D("angle_sum_A_low", "imaginary", "seed 002 eq. 46", "rad",
+              "−(a1 + a2 + a3 − π) − Tol_h <= 0 [rad] (NaN: no triangle)", design(12)),
+            D("angle_sum_B_low", "imaginary", "seed 002 eq. 48", "rad",
+              "−(a4 + a5 + a6 − π) − Tol_h <= 0 [rad] (NaN: no triangle)", design(13)),
+            D("angle_sum_A_high", "imaginary", "seed 002 eq. 47", "rad",
+              "(a1 + a2 + a3 − π) − Tol_h <= 0 [rad] (NaN: no triangle)", design(14)),
+            D("angle_sum_B_high", "imaginary", "seed 002 eq. 49", "rad",
+              "(a4 + a5 + a6 − π) − Tol_h <= 0 [rad] (NaN: no triangle)", design(15)),
+        ]
+        rad = (
+            ("theta3", "seed 002 eq. 59", "four-bar 1 coupler", "neg_rad4"),
+            ("theta4", "seed 002 eq. 59", "four-bar 1 rocker", "neg_rad4"),
+            ("theta7", "seed 002 eq. 59", "four-bar 2 coupler", "neg_rad8"),
+            ("theta8", "seed 002 eq. 59", "four-bar 2 rocker", "neg_rad8"),
+            ("theta11", "reconstructed (spec): eq. 59 for the five-bar (eq. 29)", "five-bar l11",
+             "neg_rad12"),
+            ("theta12", "reconstructed (spec): eq. 59 for the five-bar (eq. 25)", "five-bar l12",
+             "neg_rad12"),
+        )
+        for ang, src, what, attr in rad:
+            out.append(D(f"radicand_{ang}", "imaginary", src, "m^4",
+                         f"{what} solve closes at θ2^k: −(A² + B² − C²) <= 0 [m⁴]",
+                         _getter(attr), labels=ks))
+        out.append(D("mu5_max", "infeasible", "seed 002 eq. 54", "rad",
+                     "five-bar at stance θ2^k: θ12 − θ11 + 2π − 3π/4 <= 0 [rad] (raw angles)",
+                     lambda c: c.dth + (TWO_PI - THREE_QUARTER_PI), labels=stance))
+        out.append(D("mu5_min", "infeasible", "reconstructed (spec)", "rad",
+                     "five-bar at stance θ2^k: π/4 − (θ12 − θ11 + 2π) <= 0 [rad] (raw angles)",
+                     lambda c: (QUARTER_PI - TWO_PI) - c.dth, labels=stance))
+        for joint, src, attr in (("P4", "reconstructed (spec)", "p4y"),
+                                 ("P8", "reconstructed (spec)", "p8y"),
+                                 ("P11", "seed 002 eq. 56 (all positions: spec)", "p11y")):
+            out.append(D(f"{joint}y_min", "infeasible", src, "m",
+                         f"joint {joint} above the ground at θ2^k: {floor} − {joint}_y < 0 [m]",
+                         _floor_getter(floor, attr), labels=ks))
+        return ConstraintSet(out)
 
     # -------------------------------------------------------------- evaluation
     @property
@@ -431,11 +451,90 @@ class BipedProblem(Problem):
         g = np.empty((n, len(self.constraints)))
         b = self.block_size
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-            self._design_constraints(X, g)
+            design = self._design_block(X)
             for i in range(0, n, b):
-                XF = self._full_block(X[i : i + b])
-                self._evaluate_block(XF, f[i : i + b], g[i : i + b])
+                self._evaluate_block(self._full_block(X[i : i + b]), design[i : i + b],
+                                     f[i : i + b], g[i : i + b])
         return f, g
+
+    def constraint_values(self, ctx: _Context, out: NDArray[np.float64]) -> None:
+        """Every declared constraint of :attr:`constraint_set`, computed from ``ctx`` into
+        its columns of ``out`` (n, m), in declaration order: the values of
+        ``constraint_set.evaluate(ctx, n)`` (tested), written in place; the declarations
+        that are columns of the per-design block (their ``compute`` says which) are
+        copied as one block."""
+        n = out.shape[0]
+        for d, sl, shape in self._layout:
+            if d is None:  # declarations that are columns of the per-design block, at once
+                out[:, sl] = ctx.design[:, sl]
+                continue
+            v = d.compute(ctx)
+            if np.shape(v) != (n, *shape):
+                raise ValueError(f"constraint {d.name!r} computed shape {np.shape(v)}, "
+                                 f"declared ({n}, {d.width})")
+            out[:, sl] = v
+
+    def _context(self, XF: NDArray[np.float64], design: NDArray[np.float64]) -> _Context:
+        """The leg at the designs' own crank angles and what the constraints read."""
+        lm = self.leg(XF[:, :16], XF[:, 17:])
+        rad = lm.radicand
+        return _Context(design, lm, -rad["P4"], -rad["P8"], -rad["P11"],
+                        lm.mu5_offset(self._stance_idx), lm.y["P4"], lm.y["P8"], lm.y["P11"])
+
+    def _evaluate_block(self, XF: NDArray[np.float64], design: NDArray[np.float64],
+                        f: NDArray[np.float64], g: NDArray[np.float64]) -> None:
+        """Objective (eq. 32) and every constraint column of one block (expanded designs),
+        written into ``f`` and ``g``."""
+        ctx = self._context(XF, design)
+        lm = ctx.motion
+        ex = lm.x["E"] - self._target_x
+        ex -= XF[:, 16:17]
+        ey = lm.y["E"] - self._target_y
+        np.einsum("ij,ij->i", ex, ex, out=f)
+        f += np.einsum("ij,ij->i", ey, ey)
+        self.constraint_values(ctx, g)
+
+    def _design_block(self, X: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Per-design constraint values (n, 16): Grashof (eqs. 36–41), transmission
+        extremes (eqs. 50–53), triangle inequalities and angle sums (eqs. 42–49)."""
+        n = X.shape[0]
+        out = np.empty((n, 16))
+        sl = _DESIGN_COLUMNS
+        LT = np.ascontiguousarray(X[:, :14].T)  # (14, n)
+        # Grashof / crank-rocker (eqs. 36–41).
+        np.matmul(X[:, :8], _GRASHOF, out=out[:, sl["grashof"]])
+        # Transmission-angle extremes (eqs. 50–53): (extreme [μ_min, μ_max], four-bar, n)
+        # with BD = r1 ∓ r2, clipped like fourbar.transmission_angle.
+        r1, r2, r3, r4 = LT[:8].reshape(2, 4, n).transpose(1, 0, 2)
+        num = r3 * r3 + r4 * r4
+        bd = r1 + _MINUS_PLUS[:, None, None] * r2
+        bd *= bd
+        cosmu = num - bd
+        cosmu /= 2.0 * r3 * r4
+        np.maximum(cosmu, -1.0, out=cosmu)
+        np.minimum(cosmu, 1.0, out=cosmu)
+        mu = np.arccos(cosmu)
+        mu *= _MINUS_PLUS[:, None, None]
+        mu += _MU_OFFSET_T
+        np.copyto(out[:, sl["transmission"]].reshape(n, 2, 2), mu.transpose(2, 1, 0))
+        # Ternary links (eqs. 42–49): (link, side, n).
+        S = LT[_TRI_SIDES].reshape(2, 3, n)
+        tot = S.sum(axis=1)
+        np.subtract(
+            2.0 * S.max(axis=1), (1.0 + TRIANGLE_TOL) * tot, out=out[:, sl["triangle_margin"]].T
+        )
+        sq = S * S
+        c = sq.sum(axis=1, keepdims=True) - 2.0 * sq
+        c *= S
+        c /= 2.0 * S.prod(axis=1, keepdims=True)
+        # clipped_cosine (legs.py) without its own error state: min/max as np.clip
+        c = np.where(np.abs(c) <= 1.0 + TRIANGLE_TOL, np.minimum(np.maximum(c, -1.0), 1.0),
+                     np.nan)
+        excess = np.arccos(c).sum(axis=1)
+        excess -= math.pi
+        np.subtract(-self.tol_h, excess, out=out[:, sl["angle_sum_low"]].T)
+        np.subtract(excess, self.tol_h, out=out[:, sl["angle_sum_high"]].T)
+        return out
 
     # ------------------------------------------------------------ crank angles
     def _full_block(self, X: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -474,22 +573,23 @@ class BipedProblem(Problem):
         and the five-bar transmission of eq. 54 at the stance set); if none
         does, the least violating one.  Vectorised over designs and points:
 
-        1. the crank turn is sampled at ``crank_samples`` angles; at each the
-           foot and the summed violation of the position constraints;
-        2. per point, the best sample by (violation, distance); refined by the
-           vertex of the parabola through it and its two neighbours and then
-           two Newton steps (central differences, δ = 1e-3 rad), each step
-           kept only if it stays feasible and comes closer;
-        3. the sample closest regardless of constraints, refined by two Newton
-           steps on the distance alone, replaces it if it ends feasible and
-           closer (an optimum next to a narrow infeasible band of the crank
-           turn, which the samples step over);
-        4. a constrained optimum lies on the edge of an infeasible band of the
-           turn where the distance falls into the band: the sample pairs
-           (feasible, infeasible) with an end closer than the best so far (the
-           best on each side of a band) and the Newton steps of 2. that ended infeasible
-           but closer are sectioned four times at eight points (to h/6561),
-           keeping the feasible end.
+        1–3. :func:`~mechsynth.kinematics.solve.solve_inputs` on the leg with the
+           position constraints as its penalty (:meth:`crank_penalty`; two classes:
+           the stance set, where μ5 counts, and the rest): the crank turn sampled
+           at ``crank_samples`` angles; per point the best sample by (violation,
+           distance), refined by the vertex of the parabola through it and its two
+           neighbours and then two Newton steps (central differences, δ = 1e-3 rad),
+           each kept only if it stays feasible and comes closer; and the sample
+           closest regardless of constraints, refined by two Newton steps on the
+           distance alone, where it ends feasible and closer (an optimum next to a
+           narrow infeasible band of the crank turn, which the samples step over);
+        4. the biped's constraint-edge section (:meth:`_edge_section`): a
+           constrained optimum lies on the edge of an infeasible band of the turn
+           where the distance falls into the band: the sample pairs (feasible,
+           infeasible) with an end closer than the best so far (the best on each
+           side of a band) and the refinements of 1–3 that ended infeasible but
+           closer are sectioned four times at eight points (to h/6561), keeping
+           the feasible end.
 
         Measured against a 0.05° scan (``tests/test_biped_cranks.py``): on
         designs whose points all lie within 5 cm of their targets, over 99 % of
@@ -511,135 +611,89 @@ class BipedProblem(Problem):
                 out[i : i + b] = self._solve_cranks(X[i : i + b])
         return out
 
-    def _position_state(
-        self, X: NDArray[np.float64], T: NDArray[np.float64]
-    ) -> tuple[NDArray, NDArray, NDArray, NDArray]:
-        """Foot x, y and violations (all positions, stance-only) at crank angles T (k, m)."""
-        core = eightbar_core(X[:, :14], X[:, 14], X[:, 15], T, self.branch_signs)
+    def crank_penalty(self, lm: LegMotion) -> NDArray[np.float64]:
+        """Violation of each position's own constraints at the crank angles of ``lm``.
+
+        Returns
+        -------
+        ndarray, shape (2, n, p)
+            Row 0: the summed violations of the radicands (eq. 59) and the morphology
+            (eq. 56) at every position, inf where the foot or a value is undefined;
+            row 1: the same plus the violation of the five-bar transmission bounds
+            (eq. 54 and the spec's μ5 >= π/4), which hold at the stance set only.
+        """
         floor = self.morphology_floor
-        v = np.maximum(-core.rad_fourbar, 0.0).sum(axis=1)
-        v += np.maximum(-core.rad_fivebar, 0.0)
-        v += np.maximum(floor - core.P48y, 0.0).sum(axis=1)
-        v += np.maximum(floor - core.P11y, 0.0)
-        dth = core.theta12 - core.theta11
+        rad = lm.radicand
+        y = lm.y
+        v = np.maximum(-rad["P4"], 0.0) + np.maximum(-rad["P8"], 0.0)
+        v += np.maximum(-rad["P11"], 0.0)
+        v += np.maximum(floor - y["P4"], 0.0) + np.maximum(floor - y["P8"], 0.0)
+        v += np.maximum(floor - y["P11"], 0.0)
+        dth = lm.mu5_offset()
         vs = np.maximum(dth + (TWO_PI - THREE_QUARTER_PI), 0.0)
         vs += np.maximum((QUARTER_PI - TWO_PI) - dth, 0.0)
-        ok = np.isfinite(core.Ex) & np.isfinite(core.Ey) & np.isfinite(v)
+        ok = np.isfinite(lm.x["E"]) & np.isfinite(lm.y["E"]) & np.isfinite(v)
         v = np.where(ok, v, np.inf)
         vs = np.where(np.isfinite(vs), vs, np.inf)
-        return core.Ex, core.Ey, v, vs
+        out = np.empty((2, *v.shape))
+        out[0] = v
+        np.add(v, vs, out=out[1])
+        return out
+
+    def crank_state(
+        self, X: ArrayLike, T: ArrayLike
+    ) -> tuple[NDArray, NDArray, NDArray]:
+        """Foot x, y and the position constraints' violation at crank angles ``T``.
+
+        ``X`` (k, >= 17) designs, ``T`` (k, m) crank angles of the positions 1 … m
+        (m = n: the violation at position k counts μ5 where k is in the stance set).
+
+        Returns
+        -------
+        ex, ey, violation : ndarray (k, m)
+        """
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        T = np.atleast_2d(np.asarray(T, dtype=float))
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            lm = self.leg(X[:, :16], T)
+            pen = self.crank_penalty(lm)
+            cls = np.broadcast_to(self._crank_classes[: T.shape[1]], T.shape)
+            return lm.x["E"], lm.y["E"], np.choose(cls, pen)
 
     def _solve_cranks(self, X: NDArray[np.float64]) -> NDArray[np.float64]:
-        """:meth:`solve_cranks` of one block (inside np.errstate).
-
-        Every kinematic evaluation stacks all the angles it needs side by side in
-        one :func:`eightbar_core` call (the cost of a call is mostly fixed for the
-        small populations late in a run), about a dozen calls per block in all.
-        """
-        k, m, M = X.shape[0], self.n_positions, self.crank_samples
-        stance = np.zeros(m, dtype=bool)
-        stance[self._stance_idx] = True
+        """:meth:`solve_cranks` of one block (inside np.errstate)."""
+        k, m = X.shape[0], self.n_positions
         tx = self._target_x + X[:, 16:17]  # (k, m)
         ty = np.broadcast_to(self._target_y, (k, m))
-        h = TWO_PI / M
-        dl = 1e-3  # finite-difference step [rad]
-        INF = _INFEASIBLE
+        res = solve_inputs(self.leg, X[:, :16], "E", (tx, ty), samples=self.crank_samples,
+                           penalty=self.crank_penalty, classes=self._crank_classes,
+                           offset=_INFEASIBLE, newton=2, delta=_NEWTON_STEP, polish=0)
+        T = self._edge_section(X, tx, ty, res)
+        return np.mod(T, TWO_PI)
 
-        def score_of(ex, ey, v, vs, tx_, ty_, st):
-            d = ex - tx_
-            d *= d
-            d += np.square(ey - ty_)
-            d[~np.isfinite(d)] = np.inf
-            viol = v + np.where(st, vs, 0.0)
-            return np.where(viol > 0.0, INF + viol, d), d
+    def _edge_section(self, X: NDArray[np.float64], tx: NDArray, ty: NDArray,
+                      res: SolvedInputs) -> NDArray[np.float64]:
+        """Step 4 of :meth:`solve_cranks`: section towards the constraint edges.
 
-        def scores(*Ts):
-            """(score, distance²) pairs at each (k, m) angle array, in one call."""
-            r = len(Ts)
-            sc, d = score_of(*self._position_state(X, np.hstack(Ts)), np.tile(tx, (1, r)),
-                             np.tile(ty, (1, r)), np.tile(stance, r))
-            return [(sc[:, i * m : (i + 1) * m], d[:, i * m : (i + 1) * m]) for i in range(r)]
+        Edges of the infeasible bands where the distance falls into the band (per
+        point the most promising on each side of a band, gathered from this
+        design's few band edges), and the refinements that ended infeasible but
+        closer (``res.edge``): a constrained optimum lies on such an edge.  Those
+        with an end closer than the best so far are sectioned on one compressed
+        list, keeping the feasible end.  Returns the (unwrapped) crank angles.
+        """
+        k, m = X.shape[0], self.n_positions
+        smp = res.samples
+        M, h, grid = smp.inputs.size, smp.step, smp.inputs
+        stance = self._crank_classes.astype(bool)
+        f_any = smp.penalty[0] == 0.0
+        f_stance = smp.penalty[1] == 0.0
+        ex, ey = smp.x, smp.y
+        T, best, Tr = res.unwrapped, res.score, res.edge
 
-        def newton(fm, f0, fp, ok):
-            """Newton step on a function sampled at −dl, 0, +dl (0 where not ok)."""
-            g2 = (fm - 2.0 * f0 + fp) / (dl * dl)
-            ok = ok & (g2 > 0.0) & np.isfinite(g2)
-            g1 = (fp - fm) / (2.0 * dl)
-            return np.clip(np.where(ok, -g1 / np.where(ok, g2, 1.0), 0.0), -h, h), ok
+        def take(A: NDArray, jj: NDArray) -> NDArray:
+            return np.take_along_axis(A, jj[..., None], axis=2)[..., 0]
 
-        # 1. The turn sampled; samples × points (k, m, M): distance² and feasibility.
-        grid = np.broadcast_to(self._crank_grid, (k, M))
-        ex, ey, v, vs = self._position_state(X, grid)  # (k, M)
-        D = ex[:, None, :] - tx[:, :, None]
-        D *= D
-        D += np.square(ey[:, None, :] - ty[:, :, None])
-        D[~np.isfinite(D)] = np.inf
-        f_any = v == 0.0
-        f_stance = f_any & (vs == 0.0)
-        st3 = stance[None, :, None]
-        feas = np.where(st3, f_stance[:, None, :], f_any[:, None, :])
-        S = np.where(feas, D, INF + np.where(st3, (v + vs)[:, None, :], v[:, None, :]))
-        j = np.argmin(S, axis=2)
-        take = lambda A, jj: np.take_along_axis(A, jj[..., None], axis=2)[..., 0]  # noqa: E731
-        s0, sm, sp = take(S, j), take(S, (j - 1) % M), take(S, (j + 1) % M)
-        T = self._crank_grid[j]
-        best = s0
-        # 2. Refinements.  B from the best sample: parabola vertex, then two Newton steps
-        # (the derivatives evaluated with each proposal), kept when feasible and closer;
-        # a closer infeasible proposal marks a constraint edge.
-        den = sm - 2.0 * s0 + sp
-        ok = (s0 < INF) & (sm < INF) & (sp < INF) & (den > 0.0)
-        V0 = T + np.clip(np.where(ok, 0.5 * h * (sm - sp) / np.where(ok, den, 1.0), 0.0), -h, h)
-        (vm, _), (sv, _), (vp, _), (tm, _), (tp, _) = scores(V0 - dl, V0, V0 + dl, T - dl, T + dl)
-        took = sv < best
-        T, best = _accept(T, best, V0, sv)
-        fm, fp = np.where(took, vm, tm), np.where(took, vp, tp)
-        Tr = np.full((k, m), np.nan)  # the latest closer but infeasible proposal
-        for last in (False, True):
-            step, ok = newton(fm, best, fp, (best < INF) & (fm < INF) & (fp < INF))
-            P = T + step
-            if not last:
-                (pm, _), (ps, pd), (pp, _) = scores(P - dl, P, P + dl)
-            else:
-                ((ps, pd),) = scores(P)
-            Tr = np.where(ok & (ps >= INF) & (pd < best), P, Tr)
-            took = ps < best
-            T, best = _accept(T, best, P, ps)
-            if not last:  # derivatives at the point kept (none needed where P was not)
-                fm, fp = np.where(took, pm, fm), np.where(took, pp, fp)
-        # A: where the closest sample is not the best one (it violates a constraint),
-        # two Newton steps on the distance alone from it, on the compressed pairs.
-        jA = np.argmin(D, axis=2)
-        rows, pts = np.nonzero((jA != j) & np.isfinite(take(D, jA)))
-        if rows.size:
-            Xc, txc, tyc, stc = X[rows], tx[rows, pts, None], ty[rows, pts, None], stance[pts, None]
-
-            def at(Tc):
-                return score_of(*self._position_state(Xc, Tc), txc, tyc, stc)
-
-            TA = self._crank_grid[jA[rows, pts]][:, None]
-            for _ in range(2):
-                dA3 = at(TA + np.array([-dl, 0.0, dl]))[1]
-                stepA, _ = newton(dA3[:, :1], dA3[:, 1:2], dA3[:, 2:],
-                                  np.ones((rows.size, 1), dtype=bool))
-                TA = TA + stepA
-            sA, dA = (a[:, 0] for a in at(TA))
-            TA = TA[:, 0]
-            gap = TA - T[rows, pts]
-            gap -= TWO_PI * np.round(gap / TWO_PI)
-            b0 = best[rows, pts]
-            near = (sA >= INF) & (dA < b0) & (np.abs(gap) <= 2.0 * h) & np.isnan(Tr[rows, pts])
-            Tr[rows[near], pts[near]] = (T[rows, pts] + gap)[near]
-            s_full = np.full((k, m), np.inf)
-            s_full[rows, pts] = sA
-            t_full = T.copy()
-            t_full[rows, pts] = TA
-            T, best = _accept(T, best, t_full, s_full)
-        # 3. Edges of the infeasible bands where the distance falls into the band (per
-        # point the most promising on each side of a band, gathered from this design's
-        # few band edges), and the proposals of 2. that ended infeasible but closer: a
-        # constrained optimum lies on such an edge.  Those with an end closer than the
-        # best so far are sectioned on one compressed list, keeping the feasible end.
         groups = []
         for shift in (1, -1):  # the infeasible neighbour is sample j − shift
             cands = []
@@ -652,7 +706,7 @@ class BipedProblem(Problem):
                 idx = np.argsort(~E, axis=1, kind="stable")[:, :ne]  # (k, ne)
                 valid = np.take_along_axis(E, idx, axis=1)
 
-                def d2(jj):
+                def d2(jj: NDArray) -> NDArray:
                     x_ = np.take_along_axis(ex, jj, axis=1)[:, None, :] - tx[:, :, None]
                     y_ = np.take_along_axis(ey, jj, axis=1)[:, None, :] - ty[:, :, None]
                     out = x_ * x_ + y_ * y_
@@ -668,101 +722,45 @@ class BipedProblem(Problem):
                 c = np.argmin(Vb, axis=2)
                 cands.append((take(Vb, c), np.take_along_axis(idx, c, axis=1)))
             Ve = np.where(stance, cands[1][0], cands[0][0])
-            g0 = self._crank_grid[np.where(stance, cands[1][1], cands[0][1])]
+            g0 = grid[np.where(stance, cands[1][1], cands[0][1])]
             groups.append((Ve < best, g0, g0 - shift * h))
-        groups.append((np.isfinite(Tr) & (best < INF), T, Tr))
+        groups.append((np.isfinite(Tr) & (best < _INFEASIBLE), T, Tr))
         sel = [np.nonzero(use) for use, _, _ in groups]
         sizes = [r.size for r, _ in sel]
-        if sum(sizes):
-            rows = np.concatenate([r for r, _ in sel])
-            pts = np.concatenate([q for _, q in sel])
-            lo = np.concatenate([g[1][r, q] for g, (r, q) in zip(groups, sel, strict=True)])
-            hi = np.concatenate([g[2][r, q] for g, (r, q) in zip(groups, sel, strict=True)])
-            Xc, txc, tyc, stc = X[rows], tx[rows, pts, None], ty[rows, pts, None], stance[pts, None]
-            frac = np.arange(1, _EDGE_SECTIONS_POINTS + 1) / (_EDGE_SECTIONS_POINTS + 1.0)
-            for _ in range(_EDGE_SECTIONS):
-                Pc = lo[:, None] + (hi - lo)[:, None] * frac  # (n_c, points)
-                okc = score_of(*self._position_state(Xc, Pc), txc, tyc, stc)[0] < INF
-                first = np.where(okc.all(axis=1), okc.shape[1], np.argmin(okc, axis=1))
-                lo_new = np.where(first > 0, np.take_along_axis(
-                    Pc, np.maximum(first - 1, 0)[:, None], axis=1)[:, 0], lo)
-                hi = np.where(first < okc.shape[1], np.take_along_axis(
-                    Pc, np.minimum(first, okc.shape[1] - 1)[:, None], axis=1)[:, 0], hi)
-                lo = lo_new
-            s_lo = score_of(*self._position_state(Xc, lo[:, None]), txc, tyc, stc)[0][:, 0]
-            start = 0
-            for n_g in sizes:
-                r, q = rows[start : start + n_g], pts[start : start + n_g]
-                s_full = np.full((k, m), np.inf)
-                s_full[r, q] = s_lo[start : start + n_g]
-                t_full = T.copy()
-                t_full[r, q] = lo[start : start + n_g]
-                T, best = _accept(T, best, t_full, s_full)
-                start += n_g
-        return np.mod(T, TWO_PI)
+        if not sum(sizes):
+            return T
+        rows = np.concatenate([r for r, _ in sel])
+        pts = np.concatenate([q for _, q in sel])
+        lo = np.concatenate([g[1][r, q] for g, (r, q) in zip(groups, sel, strict=True)])
+        hi = np.concatenate([g[2][r, q] for g, (r, q) in zip(groups, sel, strict=True)])
+        bound = self.leg.bind(X[rows, :16])
+        tgt = (tx[rows, pts, None], ty[rows, pts, None])
+        cls = self._crank_classes[pts, None]
 
-    def _design_constraints(self, X: NDArray[np.float64], g: NDArray) -> None:
-        """Per-design constraint columns (Grashof, transmission, triangles), whole batch."""
-        n = X.shape[0]
-        sl = self._slices
-        LT = np.ascontiguousarray(X[:, :14].T)  # (14, n)
-        # Grashof / crank-rocker (eqs. 36–41).
-        np.matmul(X[:, :8], _GRASHOF, out=g[:, sl["grashof"]])
-        # Transmission-angle extremes (eqs. 50–53): (extreme [μ_min, μ_max], four-bar, n)
-        # with BD = r1 ∓ r2, clipped like fourbar.transmission_angle.
-        r1, r2, r3, r4 = LT[:8].reshape(2, 4, n).transpose(1, 0, 2)
-        num = r3 * r3 + r4 * r4
-        bd = r1 + _MINUS_PLUS[:, None, None] * r2
-        bd *= bd
-        cosmu = num - bd
-        cosmu /= 2.0 * r3 * r4
-        np.maximum(cosmu, -1.0, out=cosmu)
-        np.minimum(cosmu, 1.0, out=cosmu)
-        mu = np.arccos(cosmu)
-        mu *= _MINUS_PLUS[:, None, None]
-        mu += _MU_OFFSET_T
-        np.copyto(g[:, sl["transmission"]].reshape(n, 2, 2), mu.transpose(2, 1, 0))
-        # Ternary links (eqs. 42–49): (link, side, n).
-        S = LT[_TRI_SIDES].reshape(2, 3, n)
-        tot = S.sum(axis=1)
-        np.subtract(
-            2.0 * S.max(axis=1), (1.0 + TRIANGLE_TOL) * tot, out=g[:, sl["triangle_margin"]].T
-        )
-        sq = S * S
-        c = sq.sum(axis=1, keepdims=True) - 2.0 * sq
-        c *= S
-        c /= 2.0 * S.prod(axis=1, keepdims=True)
-        excess = np.arccos(clipped_cosine(c)).sum(axis=1)
-        excess -= math.pi
-        np.subtract(-self.tol_h, excess, out=g[:, sl["angle_sum_low"]].T)
-        np.subtract(excess, self.tol_h, out=g[:, sl["angle_sum_high"]].T)
+        def score(P: NDArray) -> NDArray:
+            return scores_at(bound, "E", tgt, P, self.crank_penalty, cls, _INFEASIBLE)[0]
 
-    def _evaluate_block(self, X: NDArray[np.float64], f: NDArray, g: NDArray) -> None:
-        """Objective and per-position constraints of one block, written into ``f``, ``g``."""
-        n = X.shape[0]
-        m = self.n_positions
-        sl = self._slices
-        core = eightbar_core(X[:, :14], X[:, 14], X[:, 15], X[:, 17:], self.branch_signs)
-        # Objective (eq. 32).
-        ex = core.Ex - self._target_x
-        ex -= X[:, 16:17]
-        ey = core.Ey - self._target_y
-        np.einsum("ij,ij->i", ex, ex, out=f)
-        f += np.einsum("ij,ij->i", ey, ey)
-        # Radicands (eq. 59): θ3 = θ4, θ7 = θ8 and θ11 = θ12 share one polynomial.
-        gr = g[:, sl["radicand"]].reshape(n, 6, m)
-        np.negative(core.rad_fourbar[:, :, None, :], out=gr[:, 0:4].reshape(n, 2, 2, m))
-        np.negative(core.rad_fivebar[:, None, :], out=gr[:, 4:6])
-        # Five-bar transmission at the stance set (eq. 54 and spec).
-        dth = core.theta12[:, self._stance_idx] - core.theta11[:, self._stance_idx]
-        np.add(dth, TWO_PI - THREE_QUARTER_PI, out=g[:, sl["mu5_max"]])
-        np.subtract(QUARTER_PI - TWO_PI, dth, out=g[:, sl["mu5_min"]])
-        # Morphology (eq. 56 and spec).
-        gm = g[:, sl["morphology"]]
-        np.subtract(
-            self.morphology_floor, core.P48y, out=gm[:, : 2 * m].reshape(n, 2, m)
-        )
-        np.subtract(self.morphology_floor, core.P11y, out=gm[:, 2 * m :])
+        frac = np.arange(1, _EDGE_SECTIONS_POINTS + 1) / (_EDGE_SECTIONS_POINTS + 1.0)
+        for _ in range(_EDGE_SECTIONS):
+            Pc = lo[:, None] + (hi - lo)[:, None] * frac  # (n_c, points)
+            okc = score(Pc) < _INFEASIBLE
+            first = np.where(okc.all(axis=1), okc.shape[1], np.argmin(okc, axis=1))
+            lo_new = np.where(first > 0, np.take_along_axis(
+                Pc, np.maximum(first - 1, 0)[:, None], axis=1)[:, 0], lo)
+            hi = np.where(first < okc.shape[1], np.take_along_axis(
+                Pc, np.minimum(first, okc.shape[1] - 1)[:, None], axis=1)[:, 0], hi)
+            lo = lo_new
+        s_lo = score(lo[:, None])[:, 0]
+        start = 0
+        for n_g in sizes:
+            r, q = rows[start : start + n_g], pts[start : start + n_g]
+            s_full = np.full((k, m), np.inf)
+            s_full[r, q] = s_lo[start : start + n_g]
+            t_full = T.copy()
+            t_full[r, q] = lo[start : start + n_g]
+            T, best = _accept(T, best, t_full, s_full)
+            start += n_g
+        return T
 
     # ----------------------------------------------------------------- reports
     def split(self, x: ArrayLike) -> dict[str, Any]:
@@ -786,6 +784,16 @@ class BipedProblem(Problem):
         t2 = p["theta2"] if theta2 is None else np.asarray(theta2, dtype=float)
         return eightbar_pose(p["lengths"], p["theta1"], p["theta5"], t2, self.branch_signs)
 
+    def motion(self, x: ArrayLike, theta2: ArrayLike | None = None) -> LegMotion:
+        """The leg's :class:`~mechsynth.kinematics.legs.LegMotion` of one design, (1, p).
+
+        ``theta2`` defaults to the design's own crank angles.
+        """
+        xf = self.full_design(np.asarray(x, dtype=float).reshape(-1))
+        t2 = xf[17:] if theta2 is None else np.asarray(theta2, dtype=float).reshape(-1)
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            return self.leg(xf[None, :16], t2)
+
     def metrics(self, X: ArrayLike) -> dict[str, NDArray[np.float64]]:
         """Tracking metrics of a population (Table 5): J [m²], mean, sample std
         (ddof = 1) and max of the distances |E_k − Ē_k| [m]; NaN where a position
@@ -793,8 +801,8 @@ class BipedProblem(Problem):
         undefined) and ``J_assembled`` (J over the assembled positions only)."""
         X = self.full_design(np.atleast_2d(np.asarray(X, dtype=float)))
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-            core = eightbar_core(X[:, :14], X[:, 14], X[:, 15], X[:, 17:], self.branch_signs)
-            d = np.abs(core.E - self.targets(X[:, 16]))
+            lm = self.leg(X[:, :16], X[:, 17:])
+            d = np.abs(lm.point("E") - self.targets(X[:, 16]))
             ok = np.isfinite(d)
             d0 = np.where(ok, d, 0.0)
             return {
@@ -806,6 +814,11 @@ class BipedProblem(Problem):
                 "J_assembled": (d0 * d0).sum(axis=1),
             }
 
+    #: units of :meth:`metrics`
+    metric_units: ClassVar[dict[str, str]] = {
+        "J": "m^2", "d_mean": "m", "d_std": "m", "d_max": "m", "n_unassembled": "",
+        "J_assembled": "m^2"}
+
     def within_bounds(self, x: ArrayLike) -> tuple[bool, list[str]]:
         """Whether ``x`` lies within the bounds (eq. 61), and the variables outside."""
         x = np.asarray(x, dtype=float).reshape(-1)
@@ -815,17 +828,19 @@ class BipedProblem(Problem):
 
     def violations(self, x: ArrayLike) -> dict[str, Any]:
         """Constraint status of one design: status, violated constraints, largest per unit."""
-        ev = self.evaluate(np.asarray(x, dtype=float)[None, :])
+        return self._violations(self.evaluate(np.asarray(x, dtype=float)[None, :]))
+
+    def _violations(self, ev: Any) -> dict[str, Any]:
         viol = ev.violation[0]
         status = "imaginary" if ev.is_imaginary[0] else ("feasible" if ev.feasible[0] else
                                                          "infeasible")
         rows = []
         largest: dict[str, dict[str, Any]] = {}
-        for c, unit, gv, vv in zip(self.constraints, self._units, ev.g[0], viol, strict=True):
+        for c, gv, vv in zip(self.constraints, ev.g[0], viol, strict=True):
             if vv > 0.0:
                 val = float(gv) if np.isfinite(gv) else None
-                rows.append({"name": c.name, "kind": c.kind, "value": val, "unit": unit})
-                cur = largest.setdefault(unit, {"name": c.name, "value": val, "n_nan": 0})
+                rows.append({"name": c.name, "kind": c.kind, "value": val, "unit": c.unit})
+                cur = largest.setdefault(c.unit, {"name": c.name, "value": val, "n_nan": 0})
                 if val is None:
                     cur["n_nan"] += 1
                 elif cur["value"] is None or val > cur["value"]:
@@ -839,18 +854,38 @@ class BipedProblem(Problem):
             "largest_violation": largest,
         }
 
-    def describe(self, x: ArrayLike) -> dict[str, Any]:
-        """Metrics, target and foot points, foot path, two poses, constraints (JSON-able)."""
+    def report(self, x: ArrayLike) -> DesignReport:
+        """The typed report of one design.
+
+        Metrics (``objective``: evaluate's f; headline J [m²], the same where the leg
+        assembles at every position), the 20 targets paired with the foot points by
+        index (a position that does not assemble: ``generated = None``), the foot
+        path over a crank turn (1° steps, split where it does not assemble), the leg
+        drawn at a stance and a swing position, every constraint, and as
+        ``details``: status, largest violation per unit, bounds, the design, the
+        per-position table (crank angle, target, foot, distance, μ5), the stance
+        set, the branch signs, the crank form and the paper's full 37-vector
+        (``full_design``: with ``cranks="solved"`` the solved θ2^k).
+        """
         x = np.asarray(x, dtype=float).reshape(-1)
+        if not np.isfinite(x).all():
+            bad = [v for v, xi in zip(self.variables, x, strict=True) if not np.isfinite(xi)]
+            raise DesignError(f"{self.name}: a reported design must be finite; not finite: "
+                              f"{', '.join(bad)}")
+        xf = self.full_design(x)
+        ev = self.evaluate(x[None, :])
+        lm = self.motion(x)
         p = self.split(x)
-        pose = self.pose(x)
-        met = {k: _num(v[0]) for k, v in self.metrics(x).items()}
+        met = {"objective": _num(ev.f[0]),
+               **{k: _num(v[0]) for k, v in self.metrics(x).items()}}
         tgt = self.targets(p["x_ini"])
-        E = pose.E
+        E = lm.point("E")[0]
         ok = np.isfinite(E)
+        points = [PointPair.make(k + 1, tgt[k], E[k] if ok[k] else None)
+                  for k in range(self.n_positions)]
         # Full crank turn, 1° steps (closed: 0° … 360°), split where it does not assemble.
         t_full = np.deg2rad(np.arange(0.0, 361.0, 1.0))
-        E_full = self.pose(x, t_full).E
+        E_full = self.motion(x, t_full).point("E")[0]
         pieces = [E_full[a:b] for a, b in _finite_runs(E_full)]
         if len(pieces) > 1 and np.isfinite(E_full[0]) and np.isfinite(E_full[-1]):
             # 360° is 0°: the piece ending at 360° continues into the one starting at 0°.
@@ -858,32 +893,33 @@ class BipedProblem(Problem):
         curves = {}
         for i, piece in enumerate(pieces):
             name = "foot_path" if len(pieces) == 1 else f"foot_path_{i + 1}"
-            curves[name] = _xy_list(piece)
+            curves[name] = [(float(z.real), float(z.imag)) for z in piece]
         poses = {}
+        at = {}
         k_stance = max(1, (self.n_stance - 1) // 2)
         k_swing = self.n_stance - 1 + (self.n_swing + 1) // 2
         for pname, k in (("stance", k_stance), ("swing", k_swing)):
-            poses[pname] = self._pose_drawing(pose, k - 1)
-            poses[pname]["k"] = k
-            poses[pname]["theta2"] = float(p["theta2"][k - 1])
+            poses[pname] = Pose(
+                joints=self._joints(lm, k - 1), links=dict(self.leg.links),
+                ground=self.leg.ground, tracked=self.leg.tracked,
+                input=float(p["theta2"][k - 1]), label=f"{pname} (θ2^{k})")
+            at[pname] = {"k": k, "theta2": float(p["theta2"][k - 1])}
         inb, outside = self.within_bounds(x)
-        status = self.violations(x)
-        mu5 = pose.mu5
-        return {
-            "metrics": met,
-            "points": {
-                "targets": _xy_list(tgt),
-                "generated": _xy_list(E[ok]),
-            },
-            "curves": curves,
-            "poses": poses,
-            "constraints": self.constraint_report(x),
+        status = self._violations(ev)
+        t12, t11 = lm.theta12_theta11()
+        mu5 = (t12 - t11 + TWO_PI)[0]
+        notes = []
+        if not inb:
+            notes.append("outside the bounds: " + ", ".join(outside))
+        details = {
             "status": status["status"],
             "n_violated": status["n_violated"],
             "largest_violation": status["largest_violation"],
+            "violated": status["violated"],
             "within_bounds": inb,
             "out_of_bounds": outside,
             "design": self.design_dict(x),
+            "pose_positions": at,
             "foot_positions": [
                 {
                     "k": k + 1,
@@ -899,34 +935,36 @@ class BipedProblem(Problem):
             "branch_signs": self.branch_signs.as_dict(),
             "cranks": self.cranks,
             # the paper's 37 variables (with cranks="solved": θ2^k as solved)
-            "full_design": {
-                k: float(v) for k, v in zip(self.full_variables, self.full_design(x), strict=True)
-            },
+            "full_design": {k: float(v) for k, v in zip(self.full_variables, xf, strict=True)},
         }
+        return DesignReport(
+            metrics=met, headline="J", metric_units={"objective": "m^2", **self.metric_units},
+            points=points,
+            curves=curves, poses=poses,
+            constraints=constraint_rows(self.constraints, ev.g[0]), notes=notes,
+            details=details)
 
     @staticmethod
-    def _pose_drawing(pose: EightBarPose, i: int) -> dict[str, Any]:
-        names = ("O", "O4", "O8", "P2", "P6", "P4", "P8", "Q", "P11", "E")
-        joints = {}
-        for nm in names:
-            z = complex(np.asarray(getattr(pose, nm))[..., i])
-            if np.isfinite(z):
-                joints[nm] = [z.real, z.imag]
-        links = [
-            ("O", "O4"), ("O", "O8"),  # ground l1, l5
-            ("O", "P2"), ("O", "P6"),  # cranks l2, l6 (one shaft)
-            ("P2", "P4"), ("O4", "P4"),  # l3, l4
-            ("P6", "P8"), ("O8", "P8"),  # l7, l8
-            ("O4", "Q"), ("P4", "Q"),  # l9, l10 (ternary A)
-            ("Q", "P11"), ("P8", "P11"),  # l11, l12
-            ("P11", "E"), ("P8", "E"),  # l13, l14 (ternary B)
-        ]
-        ternary = [("O4", "P4", "Q"), ("P8", "P11", "E")]
-        return {
-            "joints": joints,
-            "links": [list(lk) for lk in links if all(j in joints for j in lk)],
-            "ternary": [list(t) for t in ternary if all(j in joints for j in t)],
-        }
+    def _joints(lm: LegMotion, i: int, row: int = 0) -> dict[str, tuple[float, float]]:
+        """The placed joints of position ``i`` (those that assemble)."""
+        out = {}
+        for nm in LEG_JOINTS:
+            a, b = float(lm.x[nm][row, i]), float(lm.y[nm][row, i])
+            if math.isfinite(a) and math.isfinite(b):
+                out[nm] = (a, b)
+        return out
+
+    def _drawing(self, joints: Mapping[str, Any]) -> tuple[list[list[str]], list[list[str]]]:
+        """Bars and plates among the placed ``joints``: the frame and the crank shaft as
+        bars from their first joint, the other links as bars (two joints) or plates."""
+        bars, plates = [], []
+        for name, members in self.leg.links.items():
+            if name in _STAR_LINKS or len(members) == 2:
+                bars += [[members[0], j] for j in members[1:]]
+            else:
+                plates.append(list(members))
+        return ([b for b in bars if all(j in joints for j in b)],
+                [t for t in plates if all(j in joints for j in t)])
 
     def cycle(self, x: ArrayLike, n_frames: int = 120) -> dict[str, Any]:
         """One design over a full crank turn, frame by frame (JSON-able, for animation).
@@ -934,10 +972,10 @@ class BipedProblem(Problem):
         The turn starts at θ2^n (the paper's first stance point, ``x_ini``) and
         runs in the direction in which the design's crank angles θ2^n, θ2^1 …
         θ2^(n−1) travel least, so the foot passes the targets in order.  All
-        frames come from one vectorised :meth:`pose` call (with
+        frames come from one vectorised evaluation of the leg (with
         ``cranks="solved"`` the crank angles are solved first, as in
         :meth:`full_design`); each frame is drawn like the ``poses`` of
-        :meth:`describe`.
+        :meth:`report`.
 
         Parameters
         ----------
@@ -953,9 +991,10 @@ class BipedProblem(Problem):
         dict
             ``angles``: the crank angles θ2 of the frames (rad, in [0, 2π));
             ``frames``: per angle ``joints`` (``{name: [x, y]}``; joints that do
-            not assemble at that angle are left out), ``links`` and ``ternary``
-            (among the joints present) and ``point``: the foot E, or None where
-            it does not assemble; ``unit``: :attr:`length_unit`.
+            not assemble at that angle are left out), ``links`` (bars: pairs of
+            joints) and ``ternary`` (plates: the ternary links), among the joints
+            present, and ``point``: the foot E, or None where it does not
+            assemble; ``unit``: :attr:`length_unit`.
 
         Raises
         ------
@@ -973,24 +1012,26 @@ class BipedProblem(Problem):
         d = np.diff(order)
         direction = 1.0 if np.mod(d, TWO_PI).sum() <= np.mod(-d, TWO_PI).sum() else -1.0
         angles = np.mod(th[-1] + direction * TWO_PI * np.arange(int(n_frames)) / n_frames, TWO_PI)
-        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-            pose = self.pose(x, theta2=angles)
-            frames = []
-            for i in range(angles.size):
-                dr = self._pose_drawing(pose, i)
-                frames.append(
-                    {
-                        "joints": dr["joints"],
-                        "links": dr["links"],
-                        "ternary": dr["ternary"],
-                        "point": dr["joints"].get("E"),
-                    }
-                )
+        lm = self.motion(x, angles)
+        frames = []
+        for i in range(angles.size):
+            joints = {k: [a, b] for k, (a, b) in self._joints(lm, i).items()}
+            bars, plates = self._drawing(joints)
+            frames.append({"joints": joints, "links": bars, "ternary": plates,
+                           "point": joints.get("E")})
         return {
             "angles": [float(a) for a in angles],
             "frames": frames,
             "unit": self.length_unit,
         }
+
+
+def _getter(attr: str) -> Callable[[_Context], NDArray[np.float64]]:
+    return lambda c: getattr(c, attr)
+
+
+def _floor_getter(floor: float, attr: str) -> Callable[[_Context], NDArray[np.float64]]:
+    return lambda c: floor - getattr(c, attr)
 
 
 def _accept(
@@ -1020,11 +1061,6 @@ def _count(name: str, v: Any, lo: int) -> int:
 def _num(v: Any) -> float | None:
     v = float(v)
     return v if math.isfinite(v) else None
-
-
-def _xy_list(z: ArrayLike) -> list[list[float]]:
-    z = np.asarray(z, dtype=complex).reshape(-1)
-    return [[float(a), float(b)] for a, b in zip(z.real, z.imag, strict=True)]
 
 
 def _finite_runs(z: NDArray[np.complex128]) -> list[tuple[int, int]]:
