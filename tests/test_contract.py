@@ -63,7 +63,7 @@ def test_report_agrees_with_evaluate(case):
 
 
 def test_report_has_every_field(case):
-    _, problem, result, data, _ = case
+    _, problem, _result, data, _ = case
     rep = DesignReport.from_dict(data["report"])
     assert rep.headline in rep.metrics
     assert rep.points and [p.index for p in rep.points] == list(range(1, len(rep.points) + 1))
@@ -78,7 +78,7 @@ def test_report_has_every_field(case):
 
 
 def test_design_round_trips_through_result_json(case):
-    _, problem, result, _, out = case
+    _, problem, _result, _, out = case
     data = json.loads((out / "result.json").read_text())
     x = problem.design_vector(data["design"])
     assert problem.design_dict(x) == data["design"]
@@ -89,7 +89,7 @@ def test_design_round_trips_through_result_json(case):
 
 
 def test_evaluate_reproduces_the_run(case, capsys):
-    _, problem, result, data, out = case
+    _, _problem, _result, data, out = case
     rc = main(["evaluate", data["problem"], "--design", str(out / "result.json"), "--json"])
     text, err = capsys.readouterr()
     assert rc == 0, err
@@ -107,7 +107,7 @@ def test_pictures_and_dxf_are_drawn(case):
     from mechsynth.report.cad import write_dxf
     from mechsynth.report.plots import plot_report
 
-    label, problem, result, data, out = case
+    label, problem, _result, data, out = case
     plot_report(data["report"], out / "r.png", title=label, unit=problem.length_unit)
     assert (out / "r.png").stat().st_size > 10_000
     layers = write_dxf(data["report"], out / "r.dxf", unit=problem.length_unit)

@@ -138,7 +138,7 @@ loses nothing.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from functools import lru_cache
 from typing import Any, ClassVar
 
@@ -153,6 +153,14 @@ from ..kinematics.loops import triangle_margin, wrap_angle
 from .base import DesignError, Problem, finite_setting
 from .constraints import ConstraintSet, Declared
 from .knee_data import TABLE1_TARGETS, TABLE4_DESIGN, TABLE4_NOTES, TABLE4_PRINTED, TABLE5_POINTS
+from .knee_suite import (
+    LIMITS,
+    OBJECTIVE_TERMS,
+    SUITE_CONSTRAINTS,
+    KneeSuiteSettings,
+    SuiteResult,
+    knee_suite,
+)
 from .report import DesignReport, PointPair, Pose, constraint_rows
 
 __all__ = [
@@ -574,6 +582,23 @@ class KneeProblem(Problem):
         Tolerance of eqs. 11–12 (rad).
     inactive_tol : float
         Tolerance of eqs. 13–14 (|sin| for "collinear", rad for "literal").
+    suite : mapping, optional
+        The knee suite's leg, alignment and metric settings
+        (:class:`~mechsynth.problems.knee_suite.KneeSuiteSettings`, keys as its
+        attributes: ``body_height_mm``, ``alignment_offset_mm``, ``hip_moment_Nm``,
+        ``envelope``, ``gait``, …).  Defaults: the thigh link ``thigh`` (E–G; the
+        four-bar's ``coupler``), the shank ``ground``, the flexion sign of
+        ``flexion_deg``.  Used by :meth:`report` always, by :meth:`evaluate` only
+        when ``suite_constraints`` or a suite ``objective`` term is set.
+    suite_constraints : mapping, optional
+        Knee-suite constraints (:data:`~mechsynth.problems.knee_suite.SUITE_CONSTRAINTS`):
+        ``alpha_min_mm``, ``zone_margin_min_mm``, ``flexion_min_deg``,
+        ``clearance_gain_min_mm``, ``toe_clearance_min_mm``, ``envelope = true``.
+        Off by default (the seed problem).
+    objective : str or mapping, optional
+        ``"polode"`` (default, also for None: seed 000's Σ|ICR − P_d|²), another term of
+        :data:`~mechsynth.problems.knee_suite.OBJECTIVE_TERMS`, or a weighted sum
+        ``{term: weight}`` (each term minimised, in its own unit).
 
     Raises
     ------
@@ -613,6 +638,9 @@ class KneeProblem(Problem):
         flexion_deg: Sequence[float] = (0.0, 65.0),
         flexion_tol: float = 1e-4,
         inactive_tol: float = 1e-4,
+        suite: Mapping[str, Any] | KneeSuiteSettings | None = None,
+        suite_constraints: Mapping[str, Any] | None = None,
+        objective: str | Mapping[str, float] | None = None,
     ) -> None:
         if formulation not in FORMULATIONS:
             raise ValueError(
@@ -718,6 +746,7 @@ class KneeProblem(Problem):
                                f"the problem's variables {self.variables[: self._ncols]}")
         #: the coupler link whose ICR relative to the ground is the objective
         self.coupler = _LOWER_LINKS[COUPLER] if self.fourbar else COUPLER
+        self._suite_settings(suite, suite_constraints, objective)
         self.constraint_set = ConstraintSet(self.declared())
         self.constraints = self.constraint_set.columns
         # e^{-j·target} of the two flexion constraints, as cos and sin (2, 1)
@@ -754,7 +783,113 @@ class KneeProblem(Problem):
             "flexion_deg": list(self.flexion_deg),
             "flexion_tol": self.flexion_tol,
             "inactive_tol": self.inactive_tol,
+            # the knee suite's settings only where they are given (the seed problem's
+            # settings stay as they were)
+            **({"suite": self._suite_given} if self._suite_given is not None else {}),
+            **({"suite_constraints": dict(self.suite_constraints)}
+               if self.suite_constraints else {}),
+            **({"objective": dict(self.objective)} if self.objective != {"polode": 1.0}
+               else {}),
         }
+
+    # ----------------------------------------------------------- knee suite
+    def _suite_settings(self, suite: Any, cons: Any, objective: Any) -> None:
+        """Validate the knee suite's settings, constraints and objective (one message each)."""
+        fl = self.flexion_deg
+        defaults = {"thigh_link": _LOWER_LINKS["BCE"] if self.fourbar else "thigh",
+                    "flexion_sign": 1 if fl[1] >= fl[0] else -1}
+        if isinstance(suite, KneeSuiteSettings):
+            self.suite = suite
+            self._suite_given: dict[str, Any] | None = suite.to_dict()
+        else:
+            self.suite = KneeSuiteSettings.from_mapping(suite, **defaults)
+            self._suite_given = None if suite is None else _jsonable(dict(suite))
+        for key in ("thigh_link", "shank_link"):
+            name = getattr(self.suite, key)
+            if name not in self.program.links:
+                raise ValueError(f"knee: setting 'suite': '{key}' = {name!r} is not a link of "
+                                 f"the knee (links: {', '.join(self.program.links)})")
+        ref = self.suite.knee_reference
+        if isinstance(ref, str) and ref != "shank" and ref not in self.program.joints:
+            raise ValueError(f"knee: setting 'suite': 'knee_reference' = {ref!r} must be "
+                             f"'shank', a joint ({', '.join(self.program.joints)}) or [x, y]")
+        if cons is None:
+            cons = {}
+        if not isinstance(cons, Mapping):
+            raise ValueError("knee: setting 'suite_constraints' must be a table "
+                             f"{{{', '.join(SUITE_CONSTRAINTS)}}}, got {cons!r}")
+        out: dict[str, Any] = {}
+        for k, v in cons.items():
+            if k not in SUITE_CONSTRAINTS:
+                raise ValueError(f"knee: setting 'suite_constraints' has unknown key {k!r}; "
+                                 f"allowed: {', '.join(SUITE_CONSTRAINTS)}")
+            if k == "envelope":
+                if not isinstance(v, bool | np.bool_):
+                    raise ValueError("knee: setting 'suite_constraints': 'envelope' must be "
+                                     f"true or false, got {v!r}")
+                if v and self.suite.envelope is None:
+                    raise ValueError("knee: setting 'suite_constraints': 'envelope' needs "
+                                     "suite.envelope (a rectangle or polygon)")
+                if v:
+                    out[k] = True
+                continue
+            out[k] = finite_setting("knee", f"suite_constraints.{k}", v)
+            if k == "toe_clearance_min_mm" and self.suite.gait is None:
+                raise ValueError("knee: setting 'suite_constraints': 'toe_clearance_min_mm' "
+                                 "needs suite.gait (a hip/knee trajectory with its source)")
+        self.suite_constraints: dict[str, Any] = out
+        if objective is None:
+            objective = "polode"
+        if isinstance(objective, str):
+            objective = {objective: 1.0}
+        if not isinstance(objective, Mapping) or not objective:
+            raise ValueError("knee: setting 'objective' must be a term "
+                             f"({', '.join(OBJECTIVE_TERMS)}) or a table {{term = weight}}, "
+                             f"got {objective!r}")
+        obj: dict[str, float] = {}
+        for k, w in objective.items():
+            if k not in OBJECTIVE_TERMS:
+                raise ValueError(f"knee: setting 'objective' has unknown term {k!r}; allowed: "
+                                 f"{', '.join(OBJECTIVE_TERMS)}")
+            wv = finite_setting("knee", f"objective.{k}", w)
+            if wv < 0.0:
+                raise ValueError(f"knee: setting 'objective': the weight of {k!r} must be "
+                                 f">= 0, got {w!r}")
+            obj[k] = wv
+        if not any(v > 0.0 for v in obj.values()):
+            raise ValueError("knee: setting 'objective': at least one weight must be > 0, "
+                             f"got {objective!r}")
+        if "toe_clearance" in obj and self.suite.gait is None:
+            raise ValueError("knee: setting 'objective': 'toe_clearance' needs suite.gait "
+                             "(a hip/knee trajectory with its source)")
+        self.objective = obj
+        #: True when :meth:`evaluate` computes the knee suite (a suite constraint or term)
+        self.suite_active = bool(out) or set(obj) != {"polode"}
+
+    def knee_suite(self, X: ArrayLike, keep_joints: bool = False) -> SuiteResult:
+        """The knee suite of designs ``X`` (n, dim): full extension at θ2¹, flexion from it.
+
+        See :mod:`~mechsynth.problems.knee_suite`; the thigh and shank links and
+        the leg come from the ``suite`` setting.
+        """
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        return knee_suite(self.program, X[:, : self._ncols], X[:, self._th2.start],
+                          self.suite, keep_joints=keep_joints)
+
+    def _objective_of(self, pop: _Population) -> NDArray[np.float64]:
+        """The weighted objective of :attr:`objective` (each term minimised)."""
+        su: SuiteResult | None = getattr(pop, "suite", None)
+        f = np.zeros(pop.n)
+        for k, w in self.objective.items():
+            if w == 0.0:
+                continue
+            if k == "polode":
+                v = pop.f
+            else:
+                assert su is not None
+                v = _objective_term(su, k)
+            f = f + w * v
+        return np.where(np.isfinite(f), f, np.inf)
 
     # ---------------------------------------------------------- constraints
     def declared(self) -> list[Declared]:
@@ -871,6 +1006,53 @@ class KneeProblem(Problem):
                   f"-min radicand of the upper loop at {k} angles inside each increment (mm^4)",
                   lambda c: -c.rad_g[N_POINTS:].min(axis=0)),
             ]
+        return out + self._declared_suite()
+
+    def _declared_suite(self) -> list[Declared]:
+        """The knee suite's constraints of :attr:`suite_constraints`, declared once."""
+        D = Declared
+        c = self.suite_constraints
+        st = self.suite
+        out: list[Declared] = []
+        if "alpha_min_mm" in c:
+            v = c["alpha_min_mm"]
+            r0, r1 = st.stability_range_deg
+            out.append(D("knee_stability", "infeasible",
+                         "alignment stability, Radcliffe 1977 (issue 12)", "mm",
+                         f"{v:g} - min alpha over {r0:g}-{r1:g} deg flexion <= 0 (mm): the ICR "
+                         f"at least {v:g} mm posterior of the TKA line",
+                         lambda p, v=v: v - p.suite.stability()))
+        if "zone_margin_min_mm" in c:
+            v = c["zone_margin_min_mm"]
+            r0, r1 = st.zone_range_deg
+            out.append(D("knee_zone", "infeasible",
+                         "zone of voluntary control, Radcliffe 1977", "mm",
+                         f"{v:g} - min margin to the zone over {r0:g}-{r1:g} deg flexion <= 0 "
+                         f"(mm); hip moment {st.hip_moment_Nm:g} N m, body {st.body_mass_kg:g} kg",
+                         lambda p, v=v: v - p.suite.zone()))
+        if "flexion_min_deg" in c:
+            v = c["flexion_min_deg"]
+            out.append(D("knee_flexion", "infeasible", "flexion range (issue 12)", "deg",
+                         f"{v:g} - maximum flexion <= 0 (deg): assembled, before a dead point",
+                         lambda p, v=v: v - p.suite.max_flexion_deg))
+        if "clearance_gain_min_mm" in c:
+            v = c["clearance_gain_min_mm"]
+            out.append(D("knee_clearance_gain", "infeasible",
+                         "toe clearance against a single-axis knee (issue 12)", "mm",
+                         f"{v:g} - shortening gain at {st.swing_flexion_deg:g} deg flexion <= 0 "
+                         "(mm)", lambda p, v=v: v - p.suite.clearance_gain()))
+        if "toe_clearance_min_mm" in c:
+            v = c["toe_clearance_min_mm"]
+            src = st.gait.source if st.gait is not None else ""
+            out.append(D("knee_toe_clearance", "infeasible",
+                         f"toe clearance in swing, trajectory: {src}", "mm",
+                         f"{v:g} - minimum toe clearance in swing <= 0 (mm)",
+                         lambda p, v=v: v - p.suite.toe_clearance_min))
+        if c.get("envelope"):
+            out.append(D("knee_envelope", "infeasible", "envelope (issue 12)", "mm",
+                         "largest distance of a joint outside the envelope over the flexion "
+                         "<= 0 (mm, anatomical frame about the knee reference)",
+                         lambda p: p.suite.env_fit))
         return out
 
     # ----------------------------------------------------------- evaluation
@@ -883,7 +1065,10 @@ class KneeProblem(Problem):
         """
         with np.errstate(**_QUIET):
             pop = _Population(self, X)
-            return pop.f, self.constraint_set.evaluate(pop, pop.n)
+            if not self.suite_active:
+                return pop.f, self.constraint_set.evaluate(pop, pop.n)
+            pop.suite = self.knee_suite(X)
+            return self._objective_of(pop), self.constraint_set.evaluate(pop, pop.n)
 
     # --------------------------------------------------------------- report
     def _design(self, x: ArrayLike) -> NDArray[np.float64]:
@@ -1051,6 +1236,9 @@ class KneeProblem(Problem):
         details["assembly_ranges_deg"] = [[math.degrees(a), math.degrees(b)] for a, b in ranges]
         details["settings"] = self.settings()
         details["design"] = self.design_dict(x)
+        suite_metrics, suite_units, details["knee_suite"] = self._suite_report(x)
+        metrics.update(suite_metrics)
+        units.update(suite_units)
         notes = [f"the ICR at precision point {p.index} is not finite (the lower loop does not "
                  "assemble there, or crank and rocker are parallel)"
                  for p in points if p.generated is None]
@@ -1058,6 +1246,147 @@ class KneeProblem(Problem):
                             curves=curves, poses=poses,
                             constraints=constraint_rows(self.constraints, ev.g[0]),
                             notes=notes, details=details)
+
+    #: report(): the suite metrics of the result table, in this order (unit by suffix).
+    SUITE_METRICS: ClassVar[tuple[str, ...]] = (
+        "alpha_0_mm", "alpha_5_mm", "alpha_10_mm", "alpha_15_mm",
+        "icr_height_0_mm", "icr_height_5_mm", "icr_height_10_mm", "icr_height_15_mm",
+        "zone_margin_0_mm", "zone_margin_5_mm", "zone_margin_10_mm", "zone_margin_15_mm",
+        "stability_mm", "zone_min_mm", "max_flexion_deg", "transmission_flexion_deg",
+        "clearance_gain_mm", "clearance_gain_max_mm", "envelope_above_mm", "envelope_below_mm",
+        "system_height_mm", "envelope_outside_mm", "iso_lever_arm_mm", "toe_clearance_min_mm",
+        "toe_clearance_single_axis_mm",
+    )
+
+    def _suite_report(self, x: NDArray[np.float64]) -> tuple[dict[str, float | None],
+                                                              dict[str, str], dict[str, Any]]:
+        """The knee suite of one design: metrics, their units and the report's details."""
+        from scipy.spatial import ConvexHull, QhullError
+
+        su = self.knee_suite(x[None, :], keep_joints=True)
+        st = su.settings
+        summ = {k: float(v[0]) for k, v in su.summary().items()}
+
+        def num(v: float) -> float | None:
+            return v if math.isfinite(v) else None
+
+        metrics = {k: num(summ[k]) for k in self.SUITE_METRICS if k in summ}
+        units = {k: "mm" if k.endswith("_mm") else "deg" for k in metrics}
+        ok = su.valid[0]
+        fl = su.flexion_deg
+
+        def curve(a: NDArray[Any]) -> list[float | None]:
+            return [num(float(v)) if ok[i] else None for i, v in enumerate(a[0])]
+
+        def pt(z: complex) -> list[float] | None:
+            z = complex(z)
+            return [z.real, z.imag] if math.isfinite(z.real) and math.isfinite(z.imag) else None
+
+        def pts(z: NDArray[Any]) -> list[list[float] | None]:
+            return [pt(v) if ok[i] else None for i, v in enumerate(z[0])]
+
+        an = su.anatomical
+        kr = complex(su.knee_ref[0])
+        # envelope: every joint over the flexion, its box and convex hull (anatomical)
+        lim = su.max_flexion_deg[0] if st.envelope_flexion_deg is None else min(
+            su.max_flexion_deg[0], st.envelope_flexion_deg)
+        cloud = []
+        assert su.joints is not None
+        keep = ok & (fl <= lim + 1e-9)
+        for z in su.joints.values():
+            w = an(z[0][keep][None, :], 0)[0] if keep.any() else np.empty(0, complex)
+            cloud += [(c.real, c.imag) for c in w if np.isfinite(c)]
+        hull: list[list[float]] = []
+        hull_area = None
+        if len(cloud) >= 3:
+            arr = np.array(cloud)
+            try:
+                h = ConvexHull(arr)
+                hull = arr[h.vertices].tolist()
+                hull_area = float(h.volume)
+            except QhullError:  # every point on a line
+                hull = []
+        every = max(1, round(5.0 / st.flexion_step_deg))
+        poses = []
+        for j in range(0, fl.size, every):
+            if ok[j] and fl[j] <= lim + 1e-9:
+                poses.append({"flexion_deg": float(fl[j]),
+                              "joints": {k: pt(an(np.array([[z[0, j]]]), 0)[0, 0])
+                                         for k, z in su.joints.items()}})
+        stroke = self.stroke_angles(x, 12)
+        ms = self._motion(x, stroke)
+        rel = ms.link_angle(st.thigh_link)[0] - (
+            0.0 if st.shank_link == "ground" else ms.link_angle(st.shank_link)[0])
+        fs = st.flexion_sign * np.unwrap(rel - rel[0])
+        with np.errstate(**_QUIET):
+            hyper = float(-np.nanmin(fs)) if np.isfinite(fs).any() else math.nan
+            rev = float(np.nanmax(fs) - fs[-1]) if np.isfinite(fs).any() else math.nan
+        b = su.env_box[0]
+        details: dict[str, Any] = {
+            "what": "the knee suite (issue 12): mechsynth.problems.knee_suite",
+            "settings": st.to_dict(),
+            "frames": "shank frame = the description's frame of the shank link at full "
+                      "extension (mm); 'anatomical' = [anterior, proximal] about the knee "
+                      "reference point",
+            "anterior": pt(su.anterior), "proximal": pt(su.proximal),
+            "leg": {"knee_reference": pt(kr), "tka": pt(su.tka[0]), "hip": pt(su.hip0[0]),
+                    "ankle": pt(su.ankle[0]), "heel": pt(su.heel[0]), "toe": pt(su.toe[0]),
+                    "moment_arm_mm": st.moment_arm},
+            "flexion_deg": fl.tolist(),
+            "icr": pts(su.icr), "hip_path": pts(su.hip),
+            "alpha_mm": curve(su.alpha), "icr_height_mm": curve(su.height),
+            "heel_margin_mm": curve(su.heel_margin), "toe_margin_mm": curve(su.toe_margin),
+            "zone_margin_mm": curve(su.zone_margin), "hip_toe_mm": curve(su.hip_toe),
+            "hip_toe_single_axis_mm": curve(su.hip_toe_single), "gain_mm": curve(su.gain),
+            "max_flexion_deg": num(float(su.max_flexion_deg[0])),
+            "max_flexion_limit": LIMITS[int(su.limit[0])],
+            "max_flexion_joint": su.limit_joint[0],
+            "transmission_flexion_deg": num(float(su.transmission_flexion_deg[0])),
+            "transmission_joint": su.transmission_joint[0],
+            "activities": {k: {"needs_deg": v,
+                               "met": bool(math.isfinite(su.max_flexion_deg[0])
+                                           and su.max_flexion_deg[0] >= v),
+                               "met_within_transmission": bool(
+                                   math.isfinite(su.transmission_flexion_deg[0])
+                                   and su.transmission_flexion_deg[0] >= v)}
+                           for k, v in st.activities_deg.items()},
+            "envelope": {"flexion_to_deg": num(float(lim)),
+                         "box": {"anterior": [num(float(b[0])), num(float(b[1]))],
+                                 "proximal": [num(float(b[2])), num(float(b[3]))]},
+                         "hull": hull, "hull_area_mm2": hull_area,
+                         "user": st.envelope.to_dict() if st.envelope is not None else None,
+                         "outside_mm": num(float(su.env_fit[0])),
+                         "fits": (bool(su.env_fit[0] <= 0.0) if st.envelope is not None
+                                  and math.isfinite(su.env_fit[0]) else None),
+                         "poses": poses,
+                         "links": {k: list(v) for k, v in self.program.links.items()}},
+            "iso10328": {"effective_knee_centre": pt(su.iso_centre[0]),
+                         "effective_knee_centre_anatomical": pt(an(su.iso_centre[:1], 0)[0]),
+                         "lever_arm_mm": num(float(su.iso_lever[0])),
+                         "load_line_offsets_mm": list(st.load_line_offsets_mm),
+                         "reading": "effective knee centre = the ICR in full extension; lever "
+                                    "arm = its posterior distance from the load line (positive: "
+                                    "the load extends the knee). Not a structural test; the "
+                                    "standard's test offsets are not typed in."},
+            "stroke": {"flexion_input_direction": int(su.direction[0]),
+                       "stroke_direction": int(stroke_increments(x[self._th2])[1]),
+                       "reading": "the suite flexes the knee from full extension (theta2^1) "
+                                  "turning the crank the way in which flexion grows; the "
+                                  "designed stroke theta2^1 -> theta2^6 may turn the other "
+                                  "way, through a hyperextension",
+                       "hyperextension_along_stroke_deg": num(math.degrees(hyper)),
+                       "flexion_reversal_along_stroke_deg": num(math.degrees(rev))},
+            "summary": {k: num(v) for k, v in summ.items()},
+        }
+        if su.toe_clearance is not None and st.gait is not None:
+            details["gait"] = {"cycle_pct": st.gait.cycle_pct.tolist(),
+                               "source": st.gait.source,
+                               "swing_from_pct": st.gait.swing_from_pct,
+                               "toe_clearance_mm": [num(float(v)) for v in su.toe_clearance[0]],
+                               "toe_clearance_single_axis_mm": [
+                                   num(float(v)) for v in su.toe_clearance_single[0]]
+                               if su.toe_clearance_single is not None else None}
+        return metrics, units, details
 
     # ------------------------------------------------------------- animation
     def cycle(self, x: ArrayLike, n_frames: int = 120) -> dict[str, Any]:
@@ -1125,6 +1454,35 @@ class KneeProblem(Problem):
                 "point": [float(px[0, j]), float(py[0, j])] if ok else None,
             })
         return {"angles": [float(a) for a in angles], "frames": frames, "unit": self.length_unit}
+
+
+def _objective_term(su: SuiteResult, term: str) -> NDArray[np.float64]:
+    """One suite term of the objective (minimised), per design; NaN where not computable."""
+    if term == "stability":
+        return -su.stability()
+    if term == "zone":
+        return -su.zone()
+    if term == "flexion":
+        return -su.max_flexion_deg
+    if term == "clearance":
+        return -su.clearance_gain()
+    if term == "toe_clearance":
+        v = su.toe_clearance_min
+        return -v if v is not None else np.full(su.n, np.nan)
+    if term == "height":
+        return su.system_height()
+    raise KeyError(term)  # pragma: no cover - validated in the constructor
+
+
+def _jsonable(v: Any) -> Any:
+    """A settings value as plain JSON types (arrays to lists, tuples to lists)."""
+    if isinstance(v, Mapping):
+        return {str(k): _jsonable(e) for k, e in v.items()}
+    if isinstance(v, list | tuple | np.ndarray):
+        return [_jsonable(e) for e in v]
+    if isinstance(v, np.generic):
+        return v.item()
+    return v
 
 
 def _rebuild(settings: dict[str, Any], chunk_size: int) -> KneeProblem:

@@ -1,0 +1,234 @@
+"""The knee suite inside the knee problem: constraints, objectives, report, pictures, CLI.
+
+The seed problem stays exactly as it was (tests/test_golden.py proves it bit for
+bit); here: its settings are unchanged by default, the suite's constraints and
+objective terms agree between ``evaluate`` and ``report``, every setting error
+has its message, a problem file passes the settings through, and ``knee.png``
+is written by ``run`` and ``evaluate --plot``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from mechsynth.cli import main
+from mechsynth.problemfile import parse_problem_text
+from mechsynth.problems.knee import KneeProblem
+from mechsynth.problems.knee_data import TABLE4_DESIGN
+from mechsynth.report.knee_plots import plot_knee
+
+#: Table 4's crank angles where A, B, E are collinear (tests/test_knee.py computes them)
+EXT, FLEX = 1.4238553318356075, 5.976866174774708
+ENVELOPE = {"rectangle": {"anterior": [-40.0, 40.0], "proximal": [-82.0, 17.0]}}
+CONSTRAINTS = {"alpha_min_mm": 10.0, "zone_margin_min_mm": 0.0, "flexion_min_deg": 120.0,
+               "clearance_gain_min_mm": 10.0, "envelope": True}
+
+
+def table4(problem: KneeProblem) -> np.ndarray:
+    th = np.linspace(EXT, FLEX, 6)
+    d = {**TABLE4_DESIGN, **{f"theta2_{i + 1}": float(t) for i, t in enumerate(th)}}
+    return problem.design_vector({k: d[k] for k in problem.variables})
+
+
+def test_default_problem_is_the_seed_problem() -> None:
+    p = KneeProblem()
+    assert not p.suite_active
+    assert p.objective == {"polode": 1.0}
+    assert not any(c.startswith("knee_") for c in p.constraint_names)
+    assert {"suite", "suite_constraints", "objective"}.isdisjoint(p.settings())
+    assert KneeProblem(objective="polode").settings() == p.settings()
+    assert KneeProblem(objective={"polode": 1.0}).settings() == p.settings()
+
+
+def test_constraints_agree_between_evaluate_and_report() -> None:
+    p = KneeProblem(suite={"envelope": ENVELOPE}, suite_constraints=CONSTRAINTS)
+    x = table4(p)
+    ev = p.evaluate(x[None, :])
+    rep = p.report(x)
+    names = list(p.constraint_names)
+    rows = {c.name: c for c in rep.constraints}
+    m = rep.metrics
+    expect = {
+        "knee_stability": 10.0 - m["stability_mm"],
+        "knee_zone": 0.0 - m["zone_min_mm"],
+        "knee_flexion": 120.0 - m["max_flexion_deg"],
+        "knee_clearance_gain": 10.0 - m["clearance_gain_mm"],
+        "knee_envelope": m["envelope_outside_mm"],
+    }
+    for name, value in expect.items():
+        g = ev.g[0, names.index(name)]
+        assert rows[name].value == pytest.approx(g, rel=1e-12, abs=1e-12)
+        assert g == pytest.approx(value, rel=1e-12, abs=1e-12), name
+        assert rows[name].met == (g <= 0.0)
+    # the seed's own columns are unchanged by the suite
+    q = KneeProblem()
+    np.testing.assert_array_equal(ev.g[0, : len(q.constraints)], q.evaluate(x[None, :]).g[0])
+    assert ev.f[0] == q.evaluate(x[None, :]).f[0]
+    ks = rep.details["knee_suite"]
+    assert ks["envelope"]["fits"] is (m["envelope_outside_mm"] <= 0.0)
+    assert ks["summary"]["max_flexion_deg"] == pytest.approx(m["max_flexion_deg"])
+
+
+def test_objective_terms_are_weighted() -> None:
+    x = table4(KneeProblem())
+    f0 = KneeProblem().evaluate(x[None, :]).f[0]
+    p = KneeProblem(objective={"polode": 2.0, "stability": 3.0, "height": 0.5})
+    su = p.knee_suite(x[None, :])
+    f = p.evaluate(x[None, :]).f[0]
+    assert f == pytest.approx(2.0 * f0 - 3.0 * su.stability()[0] + 0.5 * su.system_height()[0],
+                              rel=1e-12)
+    assert p.report(x).metrics["objective"] == f
+    pf = KneeProblem(objective="flexion")
+    assert pf.evaluate(x[None, :]).f[0] == pytest.approx(-su.max_flexion_deg[0])
+
+
+def test_population_has_no_design_loop() -> None:
+    """Many designs at once give the same values as one at a time."""
+    p = KneeProblem(suite_constraints={"alpha_min_mm": 5.0, "flexion_min_deg": 60.0},
+                    objective={"polode": 1.0, "clearance": 10.0})
+    x = table4(p)
+    rng = np.random.default_rng(0)
+    X = x[None, :] + rng.normal(0.0, 0.2, size=(30, p.dim)) * (np.arange(p.dim) < 13)
+    X[0] = x
+    ev = p.evaluate(X)
+    for i in (0, 7, 29):
+        one = p.evaluate(X[i][None, :])
+        np.testing.assert_allclose(one.g[0], ev.g[i], rtol=1e-9, atol=1e-9)
+        assert one.f[0] == pytest.approx(ev.f[i], rel=1e-9)
+
+
+BAD: list[tuple[dict[str, Any], str]] = [
+    ({"suite": {"body_height_mm": 0}}, "knee: setting 'suite': 'body_height_mm' must be"),
+    ({"suite": {"thigh_link": "femur"}}, "'thigh_link' = 'femur' is not a link of the knee"),
+    ({"suite": {"shank_link": "tibia"}}, "'shank_link' = 'tibia' is not a link of the knee"),
+    ({"suite": {"knee_reference": "Q"}}, "'knee_reference' = 'Q' must be 'shank', a joint"),
+    ({"suite": 3}, "knee: setting 'suite' must be a table of settings"),
+    ({"suite_constraints": [1]}, "knee: setting 'suite_constraints' must be a table"),
+    ({"suite_constraints": {"alpha": 1}}, "'suite_constraints' has unknown key 'alpha'"),
+    ({"suite_constraints": {"alpha_min_mm": "ten"}},
+     "setting 'suite_constraints.alpha_min_mm' must be a finite number"),
+    ({"suite_constraints": {"envelope": 1}}, "'envelope' must be true or false"),
+    ({"suite_constraints": {"envelope": True}}, "'envelope' needs suite.envelope"),
+    ({"suite_constraints": {"toe_clearance_min_mm": 10}},
+     "'toe_clearance_min_mm' needs suite.gait"),
+    ({"objective": 3}, "knee: setting 'objective' must be a term"),
+    ({"objective": "speed"}, "'objective' has unknown term 'speed'"),
+    ({"objective": {"polode": -1}}, "the weight of 'polode' must be >= 0"),
+    ({"objective": {"polode": 0.0}}, "at least one weight must be > 0"),
+    ({"objective": {"stability": math.inf}},
+     "setting 'objective.stability' must be a finite number"),
+    ({"objective": "toe_clearance"}, "'toe_clearance' needs suite.gait"),
+]
+
+
+@pytest.mark.parametrize(("bad", "message"), BAD, ids=[m[:32] for _, m in BAD])
+def test_problem_setting_errors(bad: dict[str, Any], message: str) -> None:
+    with pytest.raises(ValueError) as e:
+        KneeProblem(**bad)
+    assert message in str(e.value)
+
+
+def test_settings_round_trip_and_pickle() -> None:
+    import pickle
+
+    p = KneeProblem(suite={"body_height_mm": 1800.0, "envelope": ENVELOPE},
+                    suite_constraints={"alpha_min_mm": 5.0, "envelope": True},
+                    objective={"polode": 1.0, "stability": 10.0})
+    s = p.settings()
+    assert s["suite"] == {"body_height_mm": 1800.0, "envelope": ENVELOPE}
+    q = KneeProblem(**json.loads(json.dumps(s)))
+    assert q.settings() == s
+    x = table4(p)
+    r = pickle.loads(pickle.dumps(p))
+    np.testing.assert_array_equal(r.evaluate(x[None, :]).g, p.evaluate(x[None, :]).g)
+
+
+def test_fourbar_formulation_report() -> None:
+    p = KneeProblem(formulation="fourbar")
+    assert p.suite.thigh_link == "coupler"
+    rep = p.report(table4(p))
+    assert rep.details["knee_suite"]["settings"]["thigh_link"] == "coupler"
+    assert "alpha_0_mm" in rep.metrics
+
+
+def test_report_details_are_json(tmp_path: Path) -> None:
+    p = KneeProblem(suite={"envelope": ENVELOPE, "gait": {
+        "cycle_pct": [0, 60, 70, 80, 90], "hip_flexion_deg": [20, 0, 15, 25, 25],
+        "knee_flexion_deg": [0, 40, 60, 40, 10], "source": "made up for a test"}})
+    rep = p.report(table4(p))
+    d = json.loads(json.dumps(rep.to_dict(), allow_nan=False))
+    ks = d["knee_suite"]
+    for key in ("alpha_mm", "icr_height_mm", "zone_margin_mm", "hip_toe_mm", "gain_mm",
+                "activities", "envelope", "iso10328", "gait", "stroke", "leg"):
+        assert key in ks
+    assert ks["gait"]["source"] == "made up for a test"
+    out = tmp_path / "knee.png"
+    plot_knee(d, out, title="test")
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert out.stat().st_size > 50_000
+
+
+def test_plot_knee_needs_a_knee_report(tmp_path: Path) -> None:
+    with pytest.raises(ValueError, match="no 'knee_suite' details"):
+        plot_knee({"metrics": {"x": 1.0}, "headline": "x"}, tmp_path / "k.png")
+
+
+def test_problem_file_passes_the_suite_through(tmp_path: Path) -> None:
+    text = """
+[problem]
+type = "knee"
+suite_constraints = { alpha_min_mm = 5.0, flexion_min_deg = 90.0 }
+objective = { polode = 1.0, stability = 100.0 }
+
+[problem.suite]
+body_height_mm = 1800.0
+alignment_offset_mm = 5.0
+
+[units]
+length = "mm"
+angle = "rad"
+"""
+    spec = parse_problem_text(text, base_dir=tmp_path)
+    p = spec.problem
+    assert isinstance(p, KneeProblem)
+    assert p.suite.body_height_mm == 1800.0 and p.suite.alignment_offset_mm == 5.0
+    assert "knee_stability" in p.constraint_names and "knee_flexion" in p.constraint_names
+    assert p.objective == {"polode": 1.0, "stability": 100.0}
+    bad = text.replace("body_height_mm = 1800.0", "body_height_mm = -1.0")
+    with pytest.raises(Exception, match="'body_height_mm' must be a positive number"):
+        parse_problem_text(bad, base_dir=tmp_path)
+
+
+def test_cli_run_and_evaluate_write_knee_png(tmp_path: Path,
+                                             capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "run"
+    assert main(["run", "knee", "--max-evals", "400", "--out", str(out), "-q"]) == 0
+    assert (out / "result.png").exists() and (out / "knee.png").exists()
+    data = json.loads((out / "result.json").read_text())
+    assert "knee_suite" in data["report"]
+    assert "alpha_0_mm" in data["metrics"] or "alpha_0_mm" in data["report"]["metrics"]
+    design = tmp_path / "design.json"
+    p = KneeProblem()
+    design.write_text(json.dumps(p.design_dict(table4(p))))
+    png = tmp_path / "eval.png"
+    assert main(["evaluate", "knee", "--design", str(design), "--plot", str(png)]) == 0
+    assert png.exists() and (tmp_path / "eval-knee.png").exists()
+    text = capsys.readouterr().out
+    assert "max_flexion_deg" in text and "alpha_0_mm" in text
+
+
+def test_cli_reports_a_bad_suite_setting(tmp_path: Path,
+                                         capsys: pytest.CaptureFixture[str]) -> None:
+    f = tmp_path / "k.toml"
+    f.write_text('[problem]\ntype = "knee"\n[problem.suite]\nhip_moment_Nm = -5\n'
+                 '[units]\nlength = "mm"\nangle = "rad"\n')
+    assert main(["run", str(f), "-q"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and "'hip_moment_Nm' must be a number >= 0" in err
+    assert err.count("\n") == 1
