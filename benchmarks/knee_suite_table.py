@@ -14,6 +14,7 @@ TKA line through the knee reference point, hip moment 20 N·m, body 73 kg).
 
 from __future__ import annotations
 
+import argparse
 import json
 import math
 import sys
@@ -69,7 +70,11 @@ def column(problem: KneeProblem, x: np.ndarray) -> dict[str, str]:
     return out
 
 
-def main(argv: list[str]) -> int:
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("results", nargs="*", metavar="RESULT.json",
+                    help="knee results to tabulate beside the published design")
+    argv = ap.parse_args(argv).results
     p = KneeProblem()
     v = verify_published(p)
     t1, t6 = v["inactive_joint_crank_angles"]

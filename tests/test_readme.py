@@ -48,12 +48,16 @@ WRITES: dict[str, list[str]] = {
     "mechsynth export out/knee-lshade-seed1/result.json --dxf knee.dxf": ["knee.dxf"],
     "mechsynth animate out/knee-lshade-seed1/result.json": ["out/knee-lshade-seed1/result.gif"],
     "mechsynth report out/knee-lshade-seed1/result.json": ["out/knee-lshade-seed1/result.html"],
+    "mechsynth export out/knee-lshade-seed1/result.json --dxf knee.dxf --svg knee.svg":
+        ["knee.dxf", "knee.svg"],
+    "mechsynth run function": ["out/function-lshade-seed1/result.json"],
     "mechsynth runs export --csv runs.csv": ["runs.csv"],
 }
 
 #: input files the README's commands read, as a user would have them.
 FIXTURES: dict[str, str] = {
     "points.csv": "x_mm,y_mm\n0,0\n20,5\n40,15\n60,20\n80,15\n100,5\n",
+    "poses.csv": "x_mm,y_mm,angle_deg\n0,0,0\n20,5,10\n40,15,20\n60,20,30\n80,15,40\n",
 }
 
 
