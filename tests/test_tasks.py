@@ -177,3 +177,30 @@ points = [{rows}]
 ''')
     assert isinstance(mo.problem, MotionProblem)
     np.testing.assert_allclose(mo.problem.target_angles, _poses(q)[:, 2], atol=1e-10)
+
+
+def test_burmester_finds_the_guiding_dyads_of_five_poses():
+    from mechsynth.problems.burmester import burmester_dyads
+
+    q = np.linspace(0.3, 2.0, 5)
+    m = PROG(X0[None, :], q)
+    P = m.point("P")[0]
+    dyads = burmester_dyads(P, m.link_angle("coupler")[0])
+    centres = [c for c, _ in dyads]
+    A = complex(m.x["A"][0, 0], m.y["A"][0, 0])
+    D = complex(m.x["D"][0, 0], m.y["D"][0, 0])
+    assert any(abs(c - A) < 1e-9 for c in centres) and any(abs(c - D) < 1e-9 for c in centres)
+    for c, z in dyads:  # every dyad keeps its circle point on its circle
+        M = P + np.exp(1j * m.link_angle("coupler")[0]) * z
+        assert np.ptp(np.abs(M - c)) <= 1e-9
+
+
+@pytest.mark.parametrize("n", [3, 4, 5, 7])
+def test_motion_generation_is_recovered_exactly(n):
+    """Poses from a known four-bar's coupler: the default optimiser, seeded by Burmester's
+    exact four-bars, reaches <= 1e-10 (issue 11)."""
+    q = np.linspace(0.3, 2.0, n)
+    prob = MotionProblem(_poses(q))
+    assert prob.initial_designs() is not None
+    r = run(prob, get_algorithm("lshade", max_evaluations=5000), seed=1)
+    assert r.feasible and r.objective <= 1e-10

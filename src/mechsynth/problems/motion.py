@@ -159,6 +159,89 @@ class MotionProblem(LinkageTask):
         self.link = link
         self._phi = self.variables.index("phi_offset")
 
+    def initial_designs(self) -> NDArray[np.float64] | None:
+        """Exact four-bars through the poses (Burmester), as starting designs.
+
+        For a linkage whose tracked point is a coupler point of the input
+        four-bar (a rigid point in the frame of the crank joint and the loop's
+        joint, as the library four-bar's P): the Burmester dyads of the poses
+        (all of them for 3–5 poses; for more, of five poses spread over them),
+        paired into four-bars (:mod:`~mechsynth.problems.burmester`) and written
+        as design vectors with their crank angles.  None otherwise.
+        """
+        from ..kinematics.linkage import Ground, GroundPolar, Rigid
+        from .burmester import burmester_dyads, dyads_to_fourbars
+
+        if not self._loops or self.timing_mode != "free":
+            return None
+        lp = self._loops[0]
+        lk = self.linkage
+        pt = lk.joint(self.tracked).placement
+        if not (isinstance(pt, Rigid) and pt.form == "coords"
+                and tuple(pt.frame) == (lp.crank, lp.joint)):
+            return None
+        if self.link not in self.program.links or not {lp.crank, lp.joint} <= set(
+                self.program.links[self.link]):
+            return None
+        a = lk.joint(lp.pivot).placement
+        d = lk.joint(lp.ground).placement
+        sign = lk.joint(lp.joint).placement.sign  # type: ignore[union-attr]
+        if not isinstance(a, Ground):
+            return None
+        idx = np.unique(np.linspace(0, self.n_points - 1, min(self.n_points, 5)).round()
+                        .astype(int))
+        dyads = burmester_dyads(self.targets[idx], self.target_angles[idx])
+        fbs = dyads_to_fourbars(self.targets[idx], self.target_angles[idx], dyads)
+        if not fbs:
+            return None
+        names = {v: i for i, v in enumerate(self.variables)}
+
+        def put(x: NDArray[np.float64], ref: Any, value: float) -> None:
+            if isinstance(ref, str) and ref in names:
+                x[names[ref]] = value
+
+        base = np.clip(np.array([self.program.variable(v).default or 0.0
+                                 if v in self.program.columns else 0.0
+                                 for v in self.variables]), self.lower, self.upper)
+        out = []
+        for fb in fbs:
+            x = base.copy()
+            put(x, a.x, fb.x0)
+            put(x, a.y, fb.y0)
+            if isinstance(d, GroundPolar):
+                put(x, d.length, fb.r1)
+                put(x, d.angle, fb.theta0)
+            elif isinstance(d, Ground):
+                put(x, d.x, fb.x0 + fb.r1 * math.cos(fb.theta0))
+                put(x, d.y, fb.y0 + fb.r1 * math.sin(fb.theta0))
+            put(x, lp.r2, fb.r2)
+            put(x, lp.l_bc, fb.r3)
+            put(x, lp.l_dc, fb.r4)
+            put(x, pt.a, fb.rcx)
+            put(x, pt.b, fb.rcy)
+            put(x, sign, fb.sigma)
+            x[self._phi] = fb.phi_offset
+            # the crank angle at every pose: B_k = P_k + e^{i phi_k} m1
+            u = complex(fb.rcx, fb.rcy)
+            bc = np.exp(1j * (self.target_angles - fb.phi_offset))  # coupler direction
+            B = self.targets - u * bc
+            th = np.angle(B - complex(fb.x0, fb.y0))
+            if "theta2_1" in names:
+                x[names["theta2_1"]] = th[0]
+            if self.crank_variables == "angles":
+                for k in range(self.n_points):
+                    x[names[f"theta2_{k + 1}"]] = th[k]
+            else:
+                dth = np.diff(th)
+                travel = {s_: np.mod(s_ * dth, 2 * math.pi) for s_ in (1.0, -1.0)}
+                s_ = min(travel, key=lambda k: travel[k].sum())
+                if "rotation" in names:
+                    x[names["rotation"]] = s_
+                for k in range(1, self.n_points):
+                    x[names[f"dtheta2_{k + 1}"]] = travel[s_][k - 1]
+            out.append(np.clip(x, self.lower, self.upper))
+        return np.array(out)
+
     def settings(self) -> dict[str, Any]:
         """JSON-able settings that rebuild this problem (targets as given)."""
         return {
