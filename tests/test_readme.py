@@ -113,9 +113,7 @@ def budgeted(cmd: str) -> str:
     words = shlex.split(cmd.split(">")[0]) if ">" in cmd else shlex.split(cmd)
     if words[:2] == ["mechsynth", "run"] and not {"--max-evals", "--generations",
                                                   "--max-time"} & set(words):
-        if cmd == "mechsynth run knee":  # the quick start: as written (about 10 s)
-            return cmd
-        return cmd + " --max-evals 3000"
+        return cmd + " --max-evals 3000"  # the quick start too: its full run is timed by hand
     if words[:3] == ["mechsynth", "study", "cr-sweep"] and "--show" not in words:
         return cmd + " --generations 3 --seeds 2"
     if words[:2] == ["mechsynth", "study"] and words[2].endswith(".toml"):
