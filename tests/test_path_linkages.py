@@ -157,3 +157,26 @@ def test_discrete_choices_are_reported_as_their_meaning():
     choices = prob.report(x).details["choices"]
     assert choices["sigma"] == "circuit -1 (C right of B→D)"
     assert choices["tau"] == "circuit +1 (G left of E→F)"
+
+
+def test_solved_inputs_as_path_timing():
+    """crank_variables='solved': no timing variables; each target's input is the one whose
+    tracked point comes closest; the true design is an exact, ordered zero."""
+    prog = load_linkage("fourbar").compile()
+    q = np.linspace(0.0, 2 * np.pi, 10, endpoint=False)
+    z = prog(prog.default_design()[None, :], q).point("P")[0]
+    pts = np.c_[z.real, z.imag]
+    prob = PathProblem(np.vstack([pts, pts[:1]]), crank_variables="solved")
+    assert not any(v.startswith(("theta2", "dtheta2", "rotation")) for v in prob.variables)
+    d = dict(zip(prog.columns, prog.default_design(), strict=True))
+    x = np.array([d.get(v, 1.0) for v in prob.variables])
+    ev = prob.evaluate(x)
+    assert ev.f[0] <= 1e-20 and ev.feasible[0]
+    th = prob.crank_angles(x)[0]
+    np.testing.assert_allclose(np.mod(th - q + np.pi, 2 * np.pi) - np.pi, 0.0, atol=1e-7)
+    rep = prob.report(x)
+    assert rep.metrics["rms_distance"] <= 1e-10
+    with pytest.raises(ValueError, match="solved inputs"):
+        from mechsynth.problems.motion import MotionProblem
+
+        MotionProblem(np.c_[pts[:4], np.zeros(4)], crank_variables="solved")

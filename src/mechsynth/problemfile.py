@@ -32,7 +32,8 @@ Layout
 
     [timing]                  # path only; default mode "free"
     mode = "free"             # "free" | "absolute" | "increments"
-    variables = "increments"  # free: "increments" | "angles" (crank-angle encoding)
+    variables = "increments"  # free: "increments" | "angles" (crank-angle variables) |
+                              # "solved" (path: each target's input solved per design)
     angles = [...]            # absolute: one crank angle per target row
     start = "free"            # increments: a number or "free" (a design variable)
     increments = [...]        # increments: one per consecutive pair of rows …
@@ -1235,7 +1236,9 @@ def _path_settings(
             _keys(ctx, tm, ("timing",), ("mode", "variables"))
             if "variables" in tm:
                 settings["crank_variables"] = _choice(
-                    ctx, tm["variables"], ("timing", "variables"), ("increments", "angles")
+                    ctx, tm["variables"], ("timing", "variables"),
+                    ("increments", "angles", "solved") if ptype == "path"
+                    else ("increments", "angles")
                 )
         elif mode == "absolute":
             _keys(ctx, tm, ("timing",), ("mode", "angles"), ("angles",))

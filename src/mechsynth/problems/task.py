@@ -187,8 +187,15 @@ class TaskContext:
     def __init__(self, prob: LinkageTask, X: NDArray[np.float64]) -> None:
         self.prob, self.X = prob, X
         self.Xp = X[:, prob._prog_idx]
-        self.th = prob.timing.angles(X)
-        self.motion = prob.program(self.Xp, self.th)
+        if prob.timing.solved:
+            from ..kinematics.solve import solve_inputs
+
+            res = solve_inputs(prob.program, self.Xp, prob.tracked, prob.targets)
+            self.th = res.inputs
+            self.motion = res.motion
+        else:
+            self.th = prob.timing.angles(X)
+            self.motion = prob.program(self.Xp, self.th)
         self.direction, self.excess, self.total = prob.timing.motion(X, self.th)
         self._arc: Any = None
         self._loops: dict[str, tuple[Any, Any]] = {}
@@ -672,8 +679,11 @@ class LinkageTask(Problem):
 
     # ---------------------------------------------------------- evaluation
     def crank_angles(self, X: ArrayLike) -> NDArray[np.float64]:
-        """Input angles at the targets, shape (n, N)."""
-        return self.timing.angles(np.atleast_2d(np.asarray(X, dtype=float)))
+        """Input angles at the targets, shape (n, N) (solved ones for solved timing)."""
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        if self.timing.solved:
+            return TaskContext(self, X).th
+        return self.timing.angles(X)
 
     def motion(self, X: ArrayLike, inputs: ArrayLike | None = None) -> Any:
         """The linkage's :class:`~mechsynth.kinematics.compile.Motion` at ``inputs``

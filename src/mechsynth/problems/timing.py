@@ -10,6 +10,10 @@ design variables and back:
   ``direction`` or picked by the sign of the variable ``rotation``; the order
   condition is then the linear ``Σ dtheta2 <= 2π``;
 * **free**, encoded as ``angles``: ``theta2_1 … theta2_N`` (absolute);
+* **free**, ``solved``: no variables; a task solves each target's input per
+  design (the input at which the tracked point comes closest,
+  :func:`~mechsynth.kinematics.solve.solve_inputs`), and the order condition
+  reads the solved angles as the ``angles`` encoding does;
 * **prescribed absolute** (``{"angles": [...]}``): nothing to search;
 * **prescribed increments** (``{"start": s, "increments": [...]}``): the design
   variable ``theta2_start`` when ``start`` is None.
@@ -65,9 +69,9 @@ class Timing:
                  encoding: str = "increments") -> None:
         if direction not in ("either", "ccw", "cw"):
             raise ValueError(f"direction must be 'either', 'ccw' or 'cw', got {direction!r}")
-        if encoding not in ("increments", "angles"):
-            raise ValueError(f"crank_variables must be 'increments' or 'angles', got "
-                             f"{encoding!r}")
+        if encoding not in ("increments", "angles", "solved"):
+            raise ValueError(f"crank_variables must be 'increments', 'angles' or 'solved', "
+                             f"got {encoding!r}")
         self.closed, self.dropped_last = closed, dropped_last
         self.direction, self.encoding = direction, encoding
         self.n = n_rows - 1 if dropped_last else n_rows
@@ -144,6 +148,8 @@ class Timing:
         """The timing's design variables, in order."""
         if self.mode == "free" and self.encoding == "angles":
             return [f"theta2_{k + 1}" for k in range(self.n)]
+        if self.mode == "free" and self.encoding == "solved":
+            return []  # the inputs are solved per design and target (solved())
         if self.mode == "free":
             names = ["theta2_1"] + [f"dtheta2_{k + 1}" for k in range(1, self.n)]
             return [*names, "rotation"] if self.direction == "either" else names
@@ -161,8 +167,15 @@ class Timing:
             return np.where(X[:, self._idx["rotation"], None] >= 0.0, 1.0, -1.0)
         return np.full((X.shape[0], 1), 1.0 if self.direction == "ccw" else -1.0)
 
+    @property
+    def solved(self) -> bool:
+        """True when the inputs are not variables but solved per design and target."""
+        return self.mode == "free" and self.encoding == "solved"
+
     def angles(self, X: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Input angles at the targets, shape (n, N)."""
+        """Input angles at the targets, shape (n, N) (not for solved inputs)."""
+        if self.solved:
+            raise ValueError("solved inputs come from the kinematics, not the design vector")
         if self.mode == "free":
             i = self._idx["theta2_1"]
             if self.encoding == "angles":
@@ -183,7 +196,7 @@ class Timing:
             d = np.full((n, 1), self._dir)
             total = np.full(n, self._dir * TWO_PI if self.closed else span)
             return d, np.zeros(n), total
-        if self.encoding == "increments":
+        if self.encoding == "increments" and self.mode == "free":
             i = self._idx["theta2_1"]
             d = self._rotation(X)[:, 0]
             travel = X[:, i + 1 : i + self.n].sum(axis=1)
