@@ -68,12 +68,13 @@ points = [[0.0, 0.0], [1.0, 0.2], [2.0, 0.1], [3.0, -0.3]]
 
 # ------------------------------------------------------------------- examples
 def test_example_names_and_text_match_package_data():
-    assert set(example_names()) == {"path", "knee", "biped"}
+    assert set(example_names()) == {"path", "motion", "function", "knee", "biped"}
     for n in example_names():
         f = resources.files("mechsynth.examples").joinpath(f"{n}.toml")
         assert example_text(n) == f.read_text("utf-8")
         tomllib.loads(example_text(n))  # valid TOML
-    with pytest.raises(UserError, match="unknown example 'nope'; allowed: path, knee, biped"):
+    with pytest.raises(UserError, match="unknown example 'nope'; allowed: path, motion, "
+                                        "function, knee, biped"):
         example_text("nope")
 
 

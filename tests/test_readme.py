@@ -92,7 +92,7 @@ def shell_commands() -> list[str]:
     for m in re.finditer(r"`((?:mechsynth|python benchmarks/)[^`]*)`", README):
         if any(a <= m.start() < b for a, b in blocks):
             continue
-        cmds.append((m.start(), m.group(1).strip()))
+        cmds.append((m.start(), " ".join(m.group(1).split())))  # a span may wrap a line
     cmds.sort()
     seen, out = set(), []
     for _, c in cmds:

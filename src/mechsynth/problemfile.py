@@ -169,7 +169,7 @@ LENGTH_UNITS: dict[str, float] = {"m": 1.0, "mm": 1e-3}
 #: angle unit -> radians per unit.
 ANGLE_UNITS: dict[str, float] = {"deg": math.pi / 180.0, "rad": 1.0}
 #: shipped example files (package data ``mechsynth/examples/NAME.toml``).
-EXAMPLES: tuple[str, ...] = ("path", "knee", "biped")
+EXAMPLES: tuple[str, ...] = ("path", "motion", "function", "knee", "biped")
 #: default algorithm of a file that names none.
 DEFAULT_ALGORITHM = "lshade"
 #: the most target points a problem takes (inline or CSV): a synthesis problem with

@@ -264,7 +264,10 @@ class FunctionProblem(LinkageTask):
     range_samples : int
         Inputs over the range for the structural error.
     circuit, constraints, transmission, bounds, curve_samples, motion_samples
-        As for the path problem (timing is given by the inputs).
+        As for the path problem (timing is given by the inputs).  The crank turns
+        only over the input range, so Grashof's and the crank-rocker conditions
+        are off by default; the input four-bar stays assembled and its
+        transmission angle within range along the range (exactly).
     """
 
     name: ClassVar[str] = "function"
@@ -313,7 +316,8 @@ class FunctionProblem(LinkageTask):
             n_rows=t.shape[0], scale_points=[[0.0, 0.0], [1.0 / math.sqrt(2)] * 2],
             linkage=linkage, tracked=None, timing={"start": None, "increments": list(dx)},
             circuit=circuit, direction="either", crank_variables="increments",
-            constraints=constraints, transmission=transmission, bounds=bounds,
+            constraints={"grashof": False, "crank_shortest": False, **(constraints or {})},
+            transmission=transmission, bounds=bounds,
             curve_samples=curve_samples, motion_samples=motion_samples,
             extra_variables=(("psi0", -2 * math.pi, 2 * math.pi),))
         if output is None:
@@ -329,13 +333,16 @@ class FunctionProblem(LinkageTask):
         self.output = output
         self._psi = self.variables.index("psi0")
 
-    def initial_designs(self) -> NDArray[np.float64] | None:
+    def initial_designs(self, keep: int = 40) -> NDArray[np.float64] | None:
         """Exact four-bars through triples of the precision points (Freudenstein), as starts.
 
-        For an output that is the rocker of the input four-bar loop: each triple
-        (first, middle, last and, for more points, up to 12 triples) solved by
-        :func:`freudenstein_fourbar`, on both circuits, the other variables at
-        their defaults; only real solutions within the bounds.  None otherwise.
+        For an output that is the rocker of the input four-bar loop.  The angle
+        references are free (where the crank and the rocker are when x and y are
+        zero), so for a grid of crank offsets α and rocker offsets β (every 30°)
+        and triples of the points (first–middle–last first) Freudenstein's
+        equation is solved for θ = x + α, ψ = y + β; a negative length means the
+        link points the other way (its angle + π).  The ``keep`` best by the
+        objective (one vectorised evaluation) are returned; None otherwise.
         """
         if not self._loops:
             return None
@@ -357,23 +364,39 @@ class FunctionProblem(LinkageTask):
         base = np.clip(np.array([self.program.variable(v).default or 0.0
                                  if v in self.program.columns else 0.0
                                  for v in self.variables]), self.lower, self.upper)
+        col = {v: i for i, v in enumerate(self.variables)}
+        signs = [col[v.name] for v in self.program.variables
+                 if v.kind == "sign" and v.name in col]
+        offsets = np.radians(np.arange(0, 360, 30))
         out = []
-        for t in triples[:12]:
-            sol = freudenstein_fourbar(self.inputs[list(t)], self.outputs[list(t)], ground=1.0)
-            if not all(np.isfinite(v) and v > 0 for v in sol.values()):
-                continue
-            for sign in (1.0, -1.0):
-                x = base.copy()
-                for key, var in names.items():
-                    x[self.variables.index(var)] = sol[key]
-                x[self._psi] = 0.0
-                x[self.variables.index("theta2_start")] = self.inputs[0]
-                for v in self.program.variables:
-                    if v.kind == "sign" and v.name in self.variables:
-                        x[self.variables.index(v.name)] = sign
-                if np.all((x >= self.lower) & (x <= self.upper)):
-                    out.append(x)
-        return np.array(out) if out else None
+        with np.errstate(all="ignore"):
+            for t in triples[:4]:
+                xi, yi = self.inputs[list(t)], self.outputs[list(t)]
+                for a, b in itertools.product(offsets, offsets):
+                    try:
+                        sol = freudenstein_fourbar(xi + a, yi + b, ground=1.0)
+                    except np.linalg.LinAlgError:
+                        continue
+                    if not all(np.isfinite(v) and v != 0 for v in sol.values()):
+                        continue
+                    crank_flip = math.pi if sol["r2"] < 0 else 0.0
+                    rocker_flip = math.pi if sol["r4"] < 0 else 0.0
+                    for sign in (1.0, -1.0):
+                        x = base.copy()
+                        for key, var in names.items():
+                            x[col[var]] = abs(sol[key])
+                        x[col["theta2_start"]] = self.inputs[0] + a + crank_flip
+                        x[self._psi] = float(wrap(-b + rocker_flip))
+                        for i in signs:
+                            x[i] = sign
+                        if np.all((x >= self.lower) & (x <= self.upper)):
+                            out.append(x)
+        if not out:
+            return None
+        X = np.array(out)
+        ev = self.evaluate(X)
+        order = np.lexsort((ev.f, ~ev.feasible))
+        return X[order[:keep]]
 
     def settings(self) -> dict[str, Any]:
         """JSON-able settings that rebuild this problem."""
