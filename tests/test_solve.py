@@ -81,9 +81,11 @@ def test_solved_inputs_match_a_fine_scan_on_random_fourbars(data):
         checked += 1
         got = res.distance[0, k]
         assert got <= d[i, k] + 1e-9, (k, got, d[i, k])
-        # and the solution is a true point of the curve at the solved input
+        # and the solution is a true point of the curve at the solved input (to round-off
+        # of the coordinates: a target on the curve has a distance near 1e-13 × size)
         m = FOURBAR(x, res.inputs[:, k : k + 1])
-        assert abs(m.point("P")[0, 0] - t) == pytest.approx(got, rel=1e-12, abs=1e-15)
+        assert abs(m.point("P")[0, 0] - t) == pytest.approx(
+            got, rel=1e-12, abs=1e-14 * (size + abs(t)))
     if checked:
         assert np.all(res.admissible[0][np.isfinite(res.distance[0])])
 
