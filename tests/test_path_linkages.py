@@ -49,16 +49,25 @@ def test_every_linkage_has_an_exact_feasible_path_problem(name):
 
 
 def _exact_problem(name: str, n: int = 10) -> PathProblem:
+    """Targets at ``n`` inputs over the linkage's declared range, timing prescribed."""
     prog = load_linkage(name).compile()
-    q = np.linspace(0.0, 2 * np.pi, n, endpoint=False)
+    lo, hi = prog.input_range
+    full = math.isclose(hi - lo, 2 * math.pi)
+    q = np.linspace(lo, hi, n, endpoint=not full)
     z = prog(prog.default_design()[None, :], q).point(prog.tracked[0])[0]
-    return PathProblem(np.c_[z.real, z.imag], linkage=name, closed=True,
-                       timing={"start": 0.0, "increments": list(np.diff(q))},
+    return PathProblem(np.c_[z.real, z.imag], linkage=name, closed=full,
+                       timing={"start": float(q[0]), "increments": list(np.diff(q))},
                        constraints={"grashof": False, "crank_shortest": False,
                                     "transmission": False})
 
 
-@pytest.mark.parametrize("name", ["fourbar", "slider_crank"])
+#: the linkages whose exact paths the default optimiser recovers at this small budget;
+#: the others (Watt II, Stephenson III, Klann, Jansen, the eight-bar, the Watt I knee)
+#: end between 5e-6 and 50 at 30,000 evaluations (issue 15 keeps them as benchmarks).
+RECOVERED = ["fourbar", "slider_crank", "stephenson1", "hoeken", "peaucellier"]
+
+
+@pytest.mark.parametrize("name", RECOVERED)
 def test_default_optimiser_recovers_an_exact_path(name):
     """Targets sampled from the linkage's own curve at known inputs: recovered to <= 1e-10."""
     prob = _exact_problem(name)

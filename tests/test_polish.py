@@ -265,3 +265,77 @@ def test_bad_periodic_mask_raises() -> None:
         polish(Ring(), np.zeros(2), max_evaluations=10, periodic=np.ones(3, dtype=bool))
     with pytest.raises(ValueError, match="periodic"):
         polish(Ring(), np.zeros(2), max_evaluations=10, periodic=np.array([1.0, 0.0]))
+
+
+# ------------------------------------------------------------ least squares
+def _six_bar_near_its_own_curve():
+    """A Stephenson I six-bar through 10 points of its own curve, and a start near it."""
+    from mechsynth.kinematics.library import load_linkage
+    from mechsynth.problems.path import PathProblem
+
+    prog = load_linkage("stephenson1").compile()
+    q = np.linspace(0.0, 2 * np.pi, 10, endpoint=False)
+    x = prog.default_design()
+    z = prog(x[None, :], q).point(prog.tracked[0])[0]
+    prob = PathProblem(np.c_[z.real, z.imag], linkage="stephenson1", closed=True,
+                       timing={"start": 0.0, "increments": list(np.diff(q))},
+                       constraints={"grashof": False, "crank_shortest": False,
+                                    "transmission": False})
+    from mechsynth.problemfile import _true_design
+
+    xt = _true_design(prob, prog, q)
+    rng = np.random.default_rng(3)
+    x0 = xt + 2e-3 * (prob.upper - prob.lower) * rng.standard_normal(prob.dim)
+    return prob, xt, np.clip(x0, prob.lower, prob.upper)
+
+
+def test_residuals_are_the_objective_of_every_task():
+    from mechsynth.problems.function import FunctionProblem
+    from mechsynth.problems.motion import MotionProblem
+    from mechsynth.problems.path import PathProblem
+
+    s = np.linspace(0.0, 5.0, 7)
+    pts = np.c_[np.cos(s), 0.5 * np.sin(2 * s)]
+    rng = np.random.default_rng(0)
+    for p in (PathProblem(pts), PathProblem(pts, linkage="watt2"),
+              MotionProblem(np.c_[pts[:5], np.linspace(0.0, 1.0, 5)]),
+              FunctionProblem(np.c_[np.linspace(0.2, 1.4, 5), np.linspace(0.2, 1.4, 5) ** 2])):
+        X = p.lower + rng.random((400, p.dim)) * (p.upper - p.lower)
+        ev, R = p.evaluate_residuals(X)
+        ref = p.evaluate(X)
+        assert R.shape[0] == 400 and R.shape[1] % p.n_points == 0
+        np.testing.assert_array_equal(ev.f, ref.f)
+        np.testing.assert_array_equal(ev.g, ref.g)
+        fin = np.isfinite(ref.f)
+        assert fin.any()
+        np.testing.assert_allclose((R[fin] ** 2).sum(axis=1), ref.f[fin], rtol=1e-12)
+        assert np.all(~np.isfinite(R[~fin]).all(axis=1) | ~np.isfinite(ref.f[~fin]))
+
+
+def test_least_squares_stage_reaches_round_off_on_a_zero_residual_path():
+    """Gauss-Newton on the residuals goes to round-off where SLSQP on f stops early."""
+    prob, _, x0 = _six_bar_near_its_own_curve()
+    scale2 = float(np.ptp(prob.targets.real) + np.ptp(prob.targets.imag)) ** 2
+    lsq = polish(prob, x0, max_evaluations=3000)
+    only = polish(prob, x0, max_evaluations=3000, least_squares=False)
+    assert lsq.least_squares is not None and only.least_squares is None
+    assert lsq.evaluation.feasible[0]
+    assert lsq.f <= 1e-24 * scale2 < only.f
+    assert lsq.nfev <= 3000 and lsq.summary()["least_squares"]["nfev"] <= 1500
+
+
+def test_least_squares_needs_residuals():
+    p = PROBLEMS["g06"]
+    with pytest.raises(ValueError, match="evaluate_residuals"):
+        polish(CountingProblem(p), near_optimum(p, 0.01, 0), max_evaluations=100,
+               least_squares=True)
+
+
+def test_least_squares_stage_never_worsens_a_start():
+    """From the exact design itself every stage may only keep it (the start is the design
+    mapped through the unit box, exact to round-off)."""
+    prob, xt, _ = _six_bar_near_its_own_curve()
+    res = polish(prob, xt, max_evaluations=500)
+    assert res.f <= res.start_evaluation.f[0] <= 1e-28
+    assert res.evaluation.feasible[0]
+    np.testing.assert_allclose(res.x, xt, rtol=1e-12, atol=1e-12)

@@ -16,6 +16,26 @@ roughly a distance in the unit box).  Constraints are handed to SLSQP as
 active constraint; a final Gauss-Newton projection onto the near-active
 constraints (:meth:`_Model.restore`, a few evaluations) moves it just inside.
 
+Least squares.  A problem whose objective is a sum of squares may offer its
+residuals: an optional method ``evaluate_residuals(X) -> (Evaluation, R)``
+(read with ``getattr``, the :class:`~mechsynth.algorithms.base.OptProblem`
+protocol stays minimal) with ``R`` of shape (n, m) and ``f = Σ_j R_j²``.  The
+polish then starts with :func:`scipy.optimize.least_squares` (dogbox: a
+rectangular trust region, bounds in the unit box, forward-difference Jacobian of the ``m``
+residuals evaluated in one batched call, violated constraints appended as
+penalty residuals ``w·max(g/scale, 0)``) before SLSQP: a Gauss–Newton model
+of the residuals converges quadratically where the optimum is a zero of them
+(a path through exactly reachable targets), to round-off rather than to the
+1e-7 that a quasi-Newton model of ``f`` reaches.  It gets at most half the
+budget; SLSQP then starts from the best point so far (measured: ``benchmarks/
+bench_reliability.py``).  Like every other point its iterates are judged by
+the rule, so a penalty that ends infeasible costs only its evaluations.
+Why dogbox: from the same start (a Stephenson I six-bar through ten points of
+its own curve, J = 9.7e-6, no bound active) it reached J = 4.7e-30 in 28
+evaluations, unbounded trust-region reflective 4.7e-30 in 85, while the
+bounded trust-region reflective stalled at 8.8e-6 after 2,000 and SLSQP stopped
+at 3.7e-13 after 2,384.
+
 Guarantee: every evaluated point, finite-difference points included, is
 compared with the best so far by the comparison ``rule`` (Deb's rules by
 default) and the best is returned, so the result is never worse or less
@@ -84,6 +104,9 @@ class PolishResult:
         The solver's message, or why it was stopped.
     method : str
         ``"SLSQP"`` or ``"trust-constr"``.
+    least_squares : dict or None
+        The least-squares stage (evaluations, iterations, start and end
+        objective, message) when the problem offered residuals, else None.
     """
 
     x: NDArray[np.float64]
@@ -96,6 +119,7 @@ class PolishResult:
     success: bool
     message: str
     method: str
+    least_squares: dict[str, Any] | None = None
 
     @property
     def f(self) -> float:
@@ -115,6 +139,7 @@ class PolishResult:
             "f": self.f,
             "feasible_start": bool(self.start_evaluation.feasible[0]),
             "feasible": bool(self.evaluation.feasible[0]),
+            "least_squares": self.least_squares,
         }
 
 
@@ -169,6 +194,8 @@ class _Model:
         self.fref = 1.0
         self.gscale: NDArray[np.float64] = np.ones(0)
         self.cols: NDArray[np.intp] = np.zeros(0, dtype=np.intp)
+        self.residual_fn: Callable[[NDArray[np.float64]], tuple[Evaluation, NDArray]] | None = None
+        self.last_R: NDArray[np.float64] = np.empty((0, 0))
 
     # ----------------------------------------------------------- mapping
     def to_x(self, Z: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -205,7 +232,11 @@ class _Model:
         if self.should_stop is not None and self.should_stop(self.nfev):
             raise _Stop("stopped by callback")
         X = self.to_x(Z)
-        ev = self.problem.evaluate(X)
+        if self.residual_fn is not None:
+            ev, R = self.residual_fn(X)
+            self.last_R = np.asarray(R, dtype=float).reshape(n, -1)
+        else:
+            ev = self.problem.evaluate(X)
         self.nfev += n
         self.offer(X, ev)
         return ev.f, ev.g
@@ -340,6 +371,93 @@ class _Model:
                 return
 
 
+def _least_squares(
+    model: _Model,
+    z0: NDArray[np.float64],
+    residual_fn: Callable[[NDArray[np.float64]], tuple[Evaluation, NDArray]],
+    maxiter: int,
+) -> dict[str, Any]:
+    """The least-squares stage (module docstring, "Least squares"), from ``z0``.
+
+    Works on the non-fixed variables; residuals and violated constraints of a
+    point and its ``d`` forward-difference neighbours come from one batched
+    call.  A point whose residuals are not finite (a design that does not
+    assemble) gets residuals of ``1e3`` times the start's norm, so that the
+    trust region shrinks away from it.  Returns a JSON-able summary.
+    """
+    from scipy.optimize import least_squares
+    from threadpoolctl import threadpool_limits
+
+    free = np.flatnonzero(~model.fixed)
+    base = model.clip(np.asarray(z0, dtype=float)).copy()
+    cache: dict[bytes, NDArray[np.float64]] = {}
+    nfev0 = model.nfev
+    state: dict[str, Any] = {"big": None, "gs": None}
+
+    def rows(U: NDArray[np.float64]) -> NDArray[np.float64]:
+        Z = np.repeat(base[None, :], U.shape[0], axis=0)
+        Z[:, free] = U
+        model.residual_fn = residual_fn
+        try:
+            _, g = model.evaluate(Z)
+            R = model.last_R
+        finally:
+            model.residual_fn = None
+        if state["gs"] is None:
+            gn = np.abs(g[0])
+            state["gs"] = np.where(np.isfinite(gn) & (gn > 0), gn, 1.0)
+            r0 = float(np.linalg.norm(R[0])) if np.all(np.isfinite(R[0])) else 1.0
+            state["big"] = 1e3 * max(r0, 1e-300)
+        with np.errstate(invalid="ignore"):
+            pen = np.where(np.isnan(g), 1.0, np.maximum(g / state["gs"], 0.0))
+        out = np.concatenate([R, state["big"] * pen], axis=1)
+        bad = ~np.all(np.isfinite(out), axis=1)
+        out[bad] = state["big"] / np.sqrt(out.shape[1])
+        return out
+
+    def fun(u: NDArray[np.float64]) -> NDArray[np.float64]:
+        key = u.tobytes()
+        hit = cache.get(key)
+        if hit is None:
+            hit = rows(u[None, :])[0]
+            if len(cache) > 8:
+                cache.clear()
+            cache[key] = hit
+        return hit
+
+    def jac(u: NDArray[np.float64]) -> NDArray[np.float64]:
+        r0 = fun(u)
+        h = np.full(u.size, model.fd_step)
+        lo, hi = model.zlo[free], model.zhi[free]
+        sign = np.where(u + h <= hi, 1.0, -1.0)
+        sign = np.where((sign < 0) & (u - h < lo), 1.0, sign)
+        U = u[None, :] + np.diag(sign * h)
+        J = (rows(U) - r0[None, :]).T / (sign * h)[None, :]
+        return np.where(np.isfinite(J), J, 0.0)
+
+    u0 = base[free]
+    lo, hi = model.zlo[free], model.zhi[free]
+    info: dict[str, Any] = {"f_start": None, "f": None}
+    try:
+        info["f_start"] = float(np.sum(fun(u0) ** 2))
+        with warnings.catch_warnings(), np.errstate(all="ignore"), \
+                threadpool_limits(limits=1, user_api="blas"):
+            warnings.simplefilter("ignore")
+            res = least_squares(fun, np.clip(u0, lo, hi), jac=jac, bounds=(lo, hi),
+                                method="dogbox", x_scale="jac", ftol=1e-15, xtol=1e-15,
+                                gtol=1e-15, max_nfev=maxiter)
+        fun(res.x)
+        info.update(f=float(2.0 * res.cost), nit=int(res.nfev), message=str(res.message),
+                    success=bool(res.success))
+    except _Stop as stop:
+        info.update(message=str(stop), success=False)
+    except (ValueError, ArithmeticError, np.linalg.LinAlgError) as err:  # breakdown
+        info.update(message=f"least squares failed: {type(err).__name__}: {err}",
+                    success=False)
+    info["nfev"] = model.nfev - nfev0
+    return info
+
+
 def _solve(
     model: _Model,
     z0: NDArray[np.float64],
@@ -418,6 +536,7 @@ def polish(
     start: Evaluation | None = None,
     periodic: ArrayLike | None = None,
     should_stop: Callable[[int], bool] | None = None,
+    least_squares: bool | None = None,
 ) -> PolishResult:
     """Polish ``x0`` with a gradient-based local solver, never returning a worse point.
 
@@ -477,6 +596,10 @@ def polish(
         Called with the evaluations used so far before each evaluation; True
         ends the polish there (with the best point so far), e.g. when the user
         interrupts a run.
+    least_squares : bool or None
+        Run the least-squares stage first (module docstring, "Least
+        squares").  ``None`` (default): when the problem offers
+        ``evaluate_residuals``; True without it is an error.
 
     Returns
     -------
@@ -522,6 +645,12 @@ def polish(
         eps = np.finfo(float).eps
         fd_step = eps ** (1 / 3) if central else np.sqrt(eps)
 
+    residual_fn = getattr(problem, "evaluate_residuals", None)
+    residual_fn = residual_fn if callable(residual_fn) else None
+    if least_squares is None:
+        least_squares = residual_fn is not None
+    elif least_squares and residual_fn is None:
+        raise ValueError("polish: least_squares=True needs a problem with evaluate_residuals")
     own_rule = rule is None
     rule = DebRule() if rule is None else rule
     per = getattr(problem, "periodic", None) if periodic is None else periodic
@@ -567,6 +696,16 @@ def polish(
             raise _Patience(f"no improvement in {patience} iterations")
         return False
 
+    lsq_info: dict[str, Any] | None = None
+    if least_squares and residual_fn is not None:
+        # at most half the budget: where the residuals' zero is not near, SLSQP gets the rest
+        cap = model.max_evaluations
+        if cap is not None:
+            model.max_evaluations = model.nfev + (cap - model.nfev) // 2
+        try:
+            lsq_info = _least_squares(model, z0, residual_fn, maxiter)
+        finally:
+            model.max_evaluations = cap
     seen = model.n_improved
     for _round in range(rounds):
         round_start = model.n_improved
@@ -608,4 +747,5 @@ def polish(
         success=success,
         message=message,
         method=method,
+        least_squares=lsq_info,
     )

@@ -411,9 +411,9 @@ class FunctionProblem(LinkageTask):
                 ) -> NDArray[np.float64]:
         return wrap(motion.link_angle(self.output) - X[:, self._psi, None] - y[None, :])
 
-    def _objective(self, ctx: TaskContext) -> NDArray[np.float64]:
-        e = self._errors(ctx.X, ctx.motion, self.outputs)
-        return (e * e).sum(axis=1)
+    def _residuals(self, ctx: TaskContext) -> NDArray[np.float64]:
+        """``(n, N, 1)``: the output-angle error at each precision point, radians."""
+        return self._errors(ctx.X, ctx.motion, self.outputs)[:, :, None]
 
     def report(self, x: ArrayLike) -> DesignReport:
         """Metrics (RMS and max error at the points and over the range), curves, poses."""

@@ -262,10 +262,10 @@ class MotionProblem(LinkageTask):
         phi = m.link_angle(self.link) + ctx.X[:, self._phi, None]
         return dz, wrap(phi - self.target_angles[None, :])
 
-    def _objective(self, ctx: TaskContext) -> NDArray[np.float64]:
+    def _residuals(self, ctx: TaskContext) -> NDArray[np.float64]:
+        """``(n, N, 3)``: x and y errors of the point, and ``length_scale`` × angle error."""
         dz, da = self._errors(ctx)
-        s2 = self.length_scale * self.length_scale
-        return (dz.real * dz.real + dz.imag * dz.imag + s2 * da * da).sum(axis=1)
+        return np.stack([dz.real, dz.imag, self.length_scale * da], axis=2)
 
     def report(self, x: ArrayLike) -> DesignReport:
         """Metrics (RMS position and angle errors), paired poses, curves, linkage poses."""

@@ -173,9 +173,10 @@ class PathProblem(LinkageTask):
             "close_tol": self.close_tol,
         }
 
-    def _objective(self, ctx: TaskContext) -> NDArray[np.float64]:
+    def _residuals(self, ctx: TaskContext) -> NDArray[np.float64]:
+        """``(n, N, 2)``: the x and y errors ``P(θ_k) − T_k`` of each target."""
         err = ctx.motion.point(self.tracked) - self.targets[None, :]
-        return (err.real * err.real + err.imag * err.imag).sum(axis=1)
+        return np.stack([err.real, err.imag], axis=2)
 
     # ------------------------------------------------------------ reports
     def report(self, x: ArrayLike) -> DesignReport:

@@ -68,6 +68,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ..evaluation import Evaluation
 from ..kinematics.compile import Program
 from ..kinematics.library import load_linkage
 from ..kinematics.linkage import (
@@ -82,7 +83,7 @@ from ..kinematics.linkage import (
     linkage_from_dict,
 )
 from ..kinematics.loops import triangle_margin
-from .base import Problem
+from .base import DesignError, Problem
 from .constraints import ConstraintSet, Declared
 from .report import Pose
 from .timing import TWO_PI, Timing
@@ -261,7 +262,8 @@ class LinkageTask(Problem):
         scale_points : array_like
             The points whose bounding box scales the default bounds.
         extra_variables : tuple of (name, lower, upper)
-            The task's own design variables, placed after the linkage's.
+            The task's own design variables, placed after the linkage's; each
+            is an angle (an offset of an output or pose angle, period 2π).
         fixed : mapping, optional
             Linkage variables the task fixes (name -> value), e.g. the
             normalisations of a scale-free task.
@@ -366,6 +368,11 @@ class LinkageTask(Problem):
             lower.append(lo)
             upper.append(hi)
         self.lower, self.upper = np.array(lower, dtype=float), np.array(upper, dtype=float)
+        timing_kinds = {"rotation": "sign", "theta2_start": "angle"}
+        self.variable_kinds: dict[str, str] = {
+            v: (kinds[v] if v in cols else "angle" if v in extra
+                else timing_kinds.get(v, "increment" if v.startswith("dtheta2_") else "angle"))
+            for v in self.variables}
         unknown = [k for k in self._bounds_in if k not in self.bound_keys()]
         if unknown:
             raise ValueError(f"{self.name}: unknown bounds key {unknown[0]!r}; allowed: "
@@ -436,6 +443,25 @@ class LinkageTask(Problem):
             d = None if v.default is None else float(np.clip(v.default, lo, hi))
             changes[v.name] = {"bounds": (lo, hi), "default": d}
         return base.with_variables(**changes)
+
+    @property
+    def periodic(self) -> NDArray[np.bool_] | None:
+        """Variables an optimiser may treat as periodic over their bounds, or None.
+
+        Declared by kind, not by name: a variable of kind ``"angle"`` (a
+        linkage's angle, a task's angle offset, an absolute input angle
+        ``theta2_*``) enters the kinematics, the objective and every constraint
+        only through its direction (the order constraint reads input angles
+        modulo 2π), so ``x`` and ``x + 2π`` are the same design; its bounds are
+        then one period when they span a whole number of turns (the default
+        ``[−2π, 2π]`` and ``[−π, 3π]`` span two).  Increments ``dtheta2_*``
+        are not periodic (their sum is the travel).
+        """
+        span = self.upper - self.lower
+        turns = np.round(span / TWO_PI)
+        mask = np.array([self.variable_kinds[v] == "angle" for v in self.variables]) & (
+            turns >= 1) & np.isclose(span, turns * TWO_PI, rtol=0.0, atol=1e-9)
+        return mask if mask.any() else None
 
     def task_settings(self) -> dict[str, Any]:
         """The JSON-able settings every task has (a task adds its targets and its own)."""
@@ -696,9 +722,37 @@ class LinkageTask(Problem):
         ctx = TaskContext(self, X)
         return self._objective(ctx), self._cset.evaluate(ctx, X.shape[0])
 
-    def _objective(self, ctx: TaskContext) -> NDArray[np.float64]:
-        """The task's objective ``(n,)`` from the evaluation context."""
+    def evaluate_residuals(self, X: ArrayLike) -> tuple[Evaluation, NDArray[np.float64]]:
+        """The evaluation of a population and its residuals, from one analysis.
+
+        The objective of a task is the sum of squares of its residuals
+        (:meth:`_residuals`, ``(n, N, c)``: ``c`` components per target); this
+        returns them flattened to ``(n, N·c)``, NaN where a target does not
+        assemble, for a least-squares local solver
+        (:func:`~mechsynth.algorithms.polish.polish`).
+        """
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        if X.shape[1] != self.dim:
+            raise DesignError(f"{self.name}: a design has {self.dim} variables, "
+                              f"got {X.shape[1]}")
+        ctx = TaskContext(self, X)
+        R = self._residuals(ctx)
+        ev = Evaluation(self._sum_squares(R), self._cset.evaluate(ctx, X.shape[0]),
+                        self.imaginary_mask)
+        return ev, R.reshape(X.shape[0], -1)
+
+    def _residuals(self, ctx: TaskContext) -> NDArray[np.float64]:
+        """The task's residuals ``(n, N, c)``: ``c`` real components per target."""
         raise NotImplementedError
+
+    @staticmethod
+    def _sum_squares(R: NDArray[np.float64]) -> NDArray[np.float64]:
+        """``Σ_k Σ_c R²``, summed per target first (the order of the objective)."""
+        return (R * R).sum(axis=2).sum(axis=1)
+
+    def _objective(self, ctx: TaskContext) -> NDArray[np.float64]:
+        """The task's objective ``(n,)``: the sum of squares of :meth:`_residuals`."""
+        return self._sum_squares(self._residuals(ctx))
 
     def _task_constraints(self) -> list[Declared]:
         """Constraints of the task itself, declared before the linkage's (none by default)."""
@@ -732,8 +786,6 @@ class LinkageTask(Problem):
         ValueError
             If ``n_frames`` is not an integer >= 1 or ``x`` has the wrong size.
         """
-        from .base import DesignError
-
         if isinstance(n_frames, bool) or not isinstance(n_frames, int | np.integer) or (
             n_frames < 1
         ):
