@@ -278,7 +278,7 @@ def test_closed_prescribed_timing_must_turn_once():
         (dict(timing={"start": 0.0, "increments": [0.5] * 5}, direction="cw"), "contradicts"),
         (dict(timing={"bogus": 1}), "timing must be"),
         (dict(bounds={"r1": [2.0, 1.0]}), "min < max"),
-        (dict(bounds={"lengths": [0.0, 1.0]}), "positive minimum"),
+        (dict(bounds={"lengths": [-0.5, 1.0]}), "need a minimum >= 0"),
         (dict(bounds={"dtheta2": [-1.0, 1.0]}), "minimum >= 0"),
         (dict(bounds={"nope": [0.0, 1.0]}), "unknown bounds key"),
         (dict(bounds={"r1": [0.0, math.inf]}), "finite"),

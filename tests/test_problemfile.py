@@ -311,7 +311,7 @@ BAD = [
         MINIMAL + "[bounds]\nr1 = [5.0, 1.0]\n",
         ["[bounds] key 'r1' (line", "min 5 is not below max 1"],
     ),
-    (MINIMAL + "[bounds]\nlengths = [0.0, 1.0]\n", ["[bounds] key 'lengths'", "positive"]),
+    (MINIMAL + "[bounds]\nlengths = [-1.0, 1.0]\n", ["[bounds] key 'lengths'", "negative"]),
     (MINIMAL + "[bounds]\nx0 = [1.0]\n", ["[bounds] key 'x0'", "expected 2 values"]),
     (MINIMAL + '[bounds]\nx0 = "wide"\n', ["[bounds] key 'x0'", "expected an array"]),
     (MINIMAL + "[bounds]\nwings = [0, 1]\n", ["[bounds] key 'wings'", "unknown bounds key"]),

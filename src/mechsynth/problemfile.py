@@ -35,6 +35,8 @@ Layout
     variables = "increments"  # free: "increments" | "angles" (crank-angle variables) |
                               # "solved" (path: each target's input solved per design)
     angles = [...]            # absolute: one crank angle per target row
+    relative_to = "absolute"  # absolute, increments: "absolute" (from the x axis) |
+                              # "ground" (from the ground link, as the literature writes it)
     start = "free"            # increments: a number or "free" (a design variable)
     increments = [...]        # increments: one per consecutive pair of rows …
     step = 30.0               # … or one value repeated
@@ -51,12 +53,14 @@ Layout
     direction = "either"      # "either" | "ccw" | "cw"
 
     [bounds]                  # path only: [min, max] per variable or group
-    lengths = [1, 400]        # r1..r4 (min > 0); also r1, r2, r3, r4
+    lengths = [1, 400]        # r1..r4 (min >= 0); also r1, r2, r3, r4;
+    r1 = 120                  #   one number (or min = max) fixes a variable: it leaves the search
     pivot = [-500, 500]       # x0 and y0; also x0, y0
     rcx = [-400, 400]         # also rcy, theta0, theta2 (the absolute crank
                               # angle variables), dtheta2 (all increments),
                               # theta2_1.., dtheta2_2.., theta2_start, sigma,
-                              # rotation: any variable of the problem
+                              # rotation: any variable of the problem; theta2_2..
+                              # (free timing as increments: each input angle, a constraint)
 
     [algorithm]
     name = "lshade"           # "ga" | "de" | "lshade" (default "lshade")
@@ -481,13 +485,20 @@ def _numbers(
     return out
 
 
-def _interval(ctx: _Ctx, v: Any, path: Sequence[str], positive: bool = False) -> list[float]:
-    allowed = "[min, max] numbers with min < max" + (" and min > 0" if positive else "")
+def _interval(ctx: _Ctx, v: Any, path: Sequence[str], positive: bool = False,
+              allow_fixed: bool = False) -> list[float]:
+    """``[min, max]``; with ``allow_fixed`` also one number or ``min = max`` (a fixed
+    variable); ``positive``: a length's bounds, ``min >= 0`` (a fixed one > 0)."""
+    allowed = ("[min, max] numbers with min < max" + (" (or one number, or min = max, to fix "
+               "the variable)" if allow_fixed else "") + (" and min >= 0" if positive else ""))
+    if allow_fixed and isinstance(v, int | float) and not isinstance(v, bool):
+        v = [v, v]
     lo, hi = _numbers(ctx, v, path, 2)
-    if not lo < hi:
+    if not (lo < hi or (allow_fixed and lo == hi)):
         raise ctx.fail(path, f"min {lo:g} is not below max {hi:g}", v, allowed)
-    if positive and lo <= 0.0:
-        raise ctx.fail(path, f"a length bound must be positive, min is {lo:g}", v, allowed)
+    if positive and (lo < 0.0 or (lo == hi and lo <= 0.0)):
+        raise ctx.fail(path, f"a length bound must not be negative (a fixed length positive), "
+                       f"min is {lo:g}", v, allowed)
     if max(abs(lo), abs(hi)) > MAX_COORDINATE:
         raise ctx.fail(path, "a bound is out of range", v,
                        f"{allowed}, each of magnitude <= {MAX_COORDINATE:g}")
@@ -769,7 +780,9 @@ def parse_timing(
     * ``angles=A1,A2,...``: absolute crank angles, one per target row;
     * ``increments=D1,D2,...`` with optional ``start=S`` (``start=free``, the
       default, makes the start a design variable);
-    * ``step=D`` with optional ``start=S``: equal increments (needs ``n_rows``).
+    * ``step=D`` with optional ``start=S``: equal increments (needs ``n_rows``);
+    * any prescribed form with ``relative_to=ground``: angles measured from the
+      ground link instead of the x axis.
 
     Raises
     ------
@@ -778,7 +791,8 @@ def parse_timing(
     """
     if angle_unit not in ANGLE_UNITS:
         raise UserError(f"--timing: unknown angle unit {angle_unit!r}; allowed: deg, rad")
-    allowed = "free | angles=A1,A2,... | [start=S;]increments=D1,D2,... | [start=S;]step=D"
+    allowed = ("free | angles=A1,A2,... | [start=S;]increments=D1,D2,... | [start=S;]step=D, "
+               "each with an optional ;relative_to=ground")
     if text is None or not text.strip() or text.strip().lower() == "free":
         return None
     k = ANGLE_UNITS[angle_unit]
@@ -788,7 +802,8 @@ def parse_timing(
             continue
         key, sep, val = part.partition("=")
         key = key.strip().lower()
-        if not sep or key not in ("angles", "increments", "start", "step") or key in items:
+        if not sep or key not in ("angles", "increments", "start", "step", "relative_to") or (
+                key in items):
             raise UserError(f"--timing: cannot read {part.strip()!r}; allowed: {allowed}")
         items[key] = val.strip()
 
@@ -804,9 +819,13 @@ def parse_timing(
             out.append(v * k)
         return out
 
+    rel = items.pop("relative_to", "absolute").lower()
+    if rel not in ("absolute", "ground"):
+        raise UserError(f"--timing: relative_to must be absolute or ground, got {rel!r}")
+    extra = {"relative_to": "ground"} if rel == "ground" else {}
     keys = set(items)
     if keys == {"angles"}:
-        return {"angles": nums("angles")}
+        return {"angles": nums("angles"), **extra}
     if keys in ({"increments"}, {"increments", "start"}, {"step"}, {"step", "start"}):
         start: float | None = None
         if "start" in items and items["start"].lower() != "free":
@@ -822,7 +841,7 @@ def parse_timing(
             inc = [step[0]] * (n_rows - 1)
         else:
             inc = nums("increments")
-        return {"start": start, "increments": inc}
+        return {"start": start, "increments": inc, **extra}
     raise UserError(f"--timing: cannot combine {', '.join(sorted(keys))}; allowed: {allowed}")
 
 
@@ -1241,7 +1260,7 @@ def _path_settings(
                     else ("increments", "angles")
                 )
         elif mode == "absolute":
-            _keys(ctx, tm, ("timing",), ("mode", "angles"), ("angles",))
+            _keys(ctx, tm, ("timing",), ("mode", "angles", "relative_to"), ("angles",))
             ang = _numbers(ctx, tm["angles"], ("timing", "angles"), what="angles")
             if len(ang) != n_rows:
                 raise ctx.fail(
@@ -1252,7 +1271,7 @@ def _path_settings(
                 )
             settings["timing"] = {"angles": [a * ak for a in ang]}
         else:
-            _keys(ctx, tm, ("timing",), ("mode", "start", "increments", "step"))
+            _keys(ctx, tm, ("timing",), ("mode", "start", "increments", "step", "relative_to"))
             if ("increments" in tm) == ("step" in tm):
                 raise ctx.fail(
                     ("timing",),
@@ -1284,6 +1303,11 @@ def _path_settings(
             else:
                 start = _number(ctx, s, ("timing", "start"), 'a number (angle) or "free"') * ak
             settings["timing"] = {"start": start, "increments": [d * ak for d in inc]}
+        if mode != "free" and "relative_to" in tm:
+            rel = _choice(ctx, tm["relative_to"], ("timing", "relative_to"),
+                          ("absolute", "ground"))
+            if rel == "ground":
+                settings["timing"]["relative_to"] = "ground"
 
     # -------------------------------------------------------- constraints
     circuit: Any = "free"
@@ -1334,7 +1358,8 @@ def _path_settings(
                 raise ctx.fail(("bounds", k), "unknown bounds key", k, ", ".join(allowed))
             is_inc = k.startswith("dtheta2")
             iv = _interval(ctx, v, ("bounds", k),
-                           positive=k == "lengths" or kinds.get(k) == "length")
+                           positive=k == "lengths" or kinds.get(k) == "length",
+                           allow_fixed=k not in ("lengths", "pivot", "theta2", "dtheta2"))
             if is_inc and iv[0] < 0.0:
                 raise ctx.fail(
                     ("bounds", k),

@@ -91,6 +91,9 @@ class RunResult:
     wall_time: float
     message: str
     history: list[dict[str, float]] = field(default_factory=list)
+    #: generation records the run made; ``history`` keeps at most
+    #: :data:`HISTORY_ROWS` of them (:func:`thin_history`).
+    history_records: int | None = None
     algorithm_extra: dict[str, Any] = field(default_factory=dict)
     length_unit: str = "m"
     #: True when the user stopped the run (Ctrl-C): the design is the best found so far.
@@ -108,6 +111,30 @@ class RunResult:
     def to_dict(self) -> dict[str, Any]:
         """JSON-able dict (the ``result.json`` layout)."""
         return jsonable(asdict(self))
+
+
+#: most generation records a result keeps (a default run makes thousands: 3 MB of JSON).
+HISTORY_ROWS = 200
+
+
+def thin_history(rows: list[dict[str, Any]], limit: int = HISTORY_ROWS) -> list[dict[str, Any]]:
+    """At most ``limit`` of ``rows``: the first, the last, every one where the best
+    objective fell by more than 1 % (the convergence curve's corners, as many as fit) and
+    evenly spaced ones in between, in their order."""
+    n = len(rows)
+    if n <= limit:
+        return list(rows)
+    keep = set(np.unique(np.linspace(0, n - 1, limit // 2).round().astype(int)).tolist())
+    best = np.array([np.inf if r.get("best_f") is None else float(r["best_f"]) for r in rows])
+    with np.errstate(invalid="ignore"):
+        prev = np.r_[np.inf, best[:-1]]
+        drop = np.flatnonzero(best < prev - 0.01 * np.abs(prev))
+    room = limit - len(keep)
+    corners = [int(i) for i in drop if int(i) not in keep]
+    if len(corners) > room:
+        corners = [corners[int(j)] for j in np.linspace(0, len(corners) - 1, room).round()]
+    keep.update(corners)  # the ends are among the evenly spaced rows
+    return [rows[i] for i in sorted(keep)]
 
 
 def _describe(problem: Problem, x: np.ndarray) -> dict[str, Any]:
@@ -159,7 +186,8 @@ def result_from(
         generations=int(res.nit),
         wall_time=float(res.wall_time),
         message=res.message,
-        history=jsonable(res.history),
+        history=jsonable(thin_history(res.history)),
+        history_records=len(res.history),
         algorithm_extra=jsonable(res.extra),
         length_unit=problem.length_unit,
     )

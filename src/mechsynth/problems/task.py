@@ -195,7 +195,7 @@ class TaskContext:
             self.th = res.inputs
             self.motion = res.motion
         else:
-            self.th = prob.timing.angles(X)
+            self.th = prob._input_angles(X, self.Xp)
             self.motion = prob.program(self.Xp, self.th)
         self.direction, self.excess, self.total = prob.timing.motion(X, self.th)
         self._arc: Any = None
@@ -373,12 +373,19 @@ class LinkageTask(Problem):
             v: (kinds[v] if v in cols else "angle" if v in extra
                 else timing_kinds.get(v, "increment" if v.startswith("dtheta2_") else "angle"))
             for v in self.variables}
-        unknown = [k for k in self._bounds_in if k not in self.bound_keys()]
+        unknown = [k for k in self._bounds_in
+                   if k not in self.bound_keys() and k not in self._fixed_by_bounds]
         if unknown:
             raise ValueError(f"{self.name}: unknown bounds key {unknown[0]!r}; allowed: "
                              f"{', '.join(self.bound_keys())}")
 
         self._loops, self._others = self._analyse()
+        if self.timing.relative_to == "ground":
+            if not self._loops:
+                raise ValueError(f"{self.name}: timing relative to the ground link needs a crank "
+                                 "that drives a four-bar loop (a ground link from the crank "
+                                 f"pivot to another ground pivot); linkage {base.name!r} has none")
+            self._ground_link = (self._loops[0].pivot, self._loops[0].ground)
         self._cset = ConstraintSet(self._declare())
         self.constraints = self._cset.columns
 
@@ -386,16 +393,20 @@ class LinkageTask(Problem):
     def _configure(self, base: Linkage, bounds: dict[str, Any]) -> Linkage:
         """The linkage with target-scaled bounds, the bound overrides and the circuit."""
         per: dict[str, tuple[float, float]] = {}
+        groups = ("lengths", "pivot", "theta2", "dtheta2")
         for key, val in bounds.items():
             try:
+                if isinstance(val, int | float) and not isinstance(val, bool):
+                    val = (val, val)  # one number: the variable is fixed at it
                 lo, hi = (float(v) for v in val)
             except (TypeError, ValueError):
-                raise ValueError(f"{self.name}: bounds {key!r} must be [min, max] numbers, "
-                                 f"got {val!r}") from None
+                raise ValueError(f"{self.name}: bounds {key!r} must be [min, max] numbers (or "
+                                 f"one number, which fixes the variable), got {val!r}") from None
             if not (math.isfinite(lo) and math.isfinite(hi)):
                 raise ValueError(f"{self.name}: bounds {key!r} must be finite, got [{lo}, {hi}]")
-            if not lo < hi:
-                raise ValueError(f"{self.name}: bounds {key!r} need min < max, got [{lo}, {hi}]")
+            if not (lo < hi or (lo == hi and key not in groups)):
+                raise ValueError(f"{self.name}: bounds {key!r} need min < max (or min = max, "
+                                 f"which fixes one variable), got [{lo}, {hi}]")
             if (key == "dtheta2" or key.startswith("dtheta2_")) and lo < 0.0:
                 raise ValueError(f"{self.name}: bounds {key!r} of crank increments need a minimum "
                                  f">= 0 (the direction is set apart), got [{lo}, {hi}]")
@@ -412,12 +423,27 @@ class LinkageTask(Problem):
                                   if v.kind == "length" and not v.fixed and v.same_as is None)
         self._pivot_vars = tuple(n for n, u in usage.items() if u.startswith("pivot"))
         changes: dict[str, dict[str, Any]] = {}
+        #: linkage variables fixed by ``min = max`` bounds: they leave the design vector
+        self._fixed_by_bounds: dict[str, float] = {}
         for v in base.variables:
             if v.same_as is not None:
                 continue
             if v.name in self._fixed:
                 changes[v.name] = {"value": float(self._fixed[v.name]), "bounds": None,
                                    "default": None}
+                continue
+            if v.name in per and per[v.name][0] == per[v.name][1] and (
+                    not v.fixed or v.kind == "sign"):
+                val = per[v.name][0]
+                if v.kind == "sign":
+                    if val not in (1.0, -1.0):
+                        raise ValueError(f"{self.name}: a circuit sign {v.name!r} can be fixed "
+                                         f"at 1 or -1, got {val:g}")
+                elif v.kind == "length" and val <= 0.0:
+                    raise ValueError(f"{self.name}: length {v.name!r} fixed at {val:g}: a fixed "
+                                     "length must be positive")
+                changes[v.name] = {"value": val, "bounds": None, "default": None}
+                self._fixed_by_bounds[v.name] = val
                 continue
             if v.kind == "sign":
                 if self.circuit == "free":
@@ -431,9 +457,9 @@ class LinkageTask(Problem):
                 continue
             if v.kind == "length":
                 lo, hi = per.get(v.name, per.get("lengths", b["lengths"]))
-                if lo <= 0.0:
-                    raise ValueError(f"{self.name}: length bounds of {v.name!r} need a positive "
-                                     f"minimum, got [{lo}, {hi}]")
+                if lo < 0.0:
+                    raise ValueError(f"{self.name}: length bounds of {v.name!r} need a minimum "
+                                     f">= 0, got [{lo}, {hi}]")
             elif v.kind == "coordinate" and v.name in usage:
                 lo, hi = per.get(v.name, per.get("pivot", b[usage[v.name]]))
             elif v.kind == "coordinate":
@@ -488,7 +514,16 @@ class LinkageTask(Problem):
             groups.append("theta2")
             if self.crank_variables == "increments":
                 groups.append("dtheta2")
-        return (*groups, *self.variables)
+        return (*groups, *self.variables, *self._input_angle_keys(),
+                *getattr(self, "_fixed_by_bounds", {}))
+
+    def _input_angle_keys(self) -> tuple[str, ...]:
+        """``theta2_k`` (k >= 2) bounds keys where the input angles are not variables
+        themselves (free timing encoded as increments, or solved): constraints."""
+        if self.timing_mode == "free" and self.crank_variables in ("increments", "solved"):
+            first = 2 if self.crank_variables == "increments" else 1
+            return tuple(f"theta2_{k}" for k in range(first, self.n_points + 1))
+        return ()
 
     # ------------------------------------------------------ the structure
     def _ref(self, Xp: NDArray[np.float64], ref: Any) -> Any:
@@ -602,6 +637,22 @@ class LinkageTask(Problem):
                 "order", "infeasible", "order defect", "rad",
                 "Σ input increments in the direction of rotation − 2π <= 0",
                 lambda ctx: ctx.excess))
+        keys = [k for k in self._input_angle_keys() if k in self._bounds_in]
+        if keys:
+            idx = np.array([int(k.split("_")[1]) - 1 for k in keys])
+            lo = np.array([self._bounds_in[k][0] for k in keys])
+            hi = np.array([self._bounds_in[k][1] for k in keys])
+
+            def input_bounds(ctx: TaskContext) -> Any:
+                # the input's direction within [lo, hi]: its angle taken into [lo, lo + 2π)
+                a = lo + np.mod(ctx.th[:, idx] - lo, TWO_PI)
+                return np.where(hi - lo >= TWO_PI, lo - a, a - hi)
+
+            out.append(Declared(
+                "input_bounds", "infeasible", "mechsynth (bounds on an input angle that is "
+                "not a design variable)", "rad",
+                "input angle at the target (taken into [min, min + 2π)) − max <= 0",
+                input_bounds, labels=tuple(k.split("_")[1] for k in keys)))
         for lp, sfx in loops:
             out += [d for d in self._loop_constraints(lp, sfx, u) if d.name.startswith(
                 ("motion_assembly", "transmission"))]
@@ -709,7 +760,18 @@ class LinkageTask(Problem):
         X = np.atleast_2d(np.asarray(X, dtype=float))
         if self.timing.solved:
             return TaskContext(self, X).th
-        return self.timing.angles(X)
+        return self._input_angles(X, X[:, self._prog_idx])
+
+    def _input_angles(self, X: NDArray[np.float64], Xp: NDArray[np.float64]
+                      ) -> NDArray[np.float64]:
+        """Input angles (n, N) of a timing that is not solved: absolute, or measured from
+        the ground link (``relative_to = "ground"``)."""
+        th = self.timing.angles(X)
+        if self.timing.relative_to == "ground":
+            a, d = self._ground_link
+            m = self.program(Xp, np.zeros((Xp.shape[0], 1)))
+            th = th + np.angle(m.point(d) - m.point(a))
+        return th
 
     def motion(self, X: ArrayLike, inputs: ArrayLike | None = None) -> Any:
         """The linkage's :class:`~mechsynth.kinematics.compile.Motion` at ``inputs``

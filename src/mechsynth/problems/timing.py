@@ -18,6 +18,12 @@ design variables and back:
 * **prescribed increments** (``{"start": s, "increments": [...]}``): the design
   variable ``theta2_start`` when ``start`` is None.
 
+A prescribed timing may add ``"relative_to": "ground"``: its angles are then
+measured from the ground link (from the crank pivot towards the other ground
+pivot of the input's four-bar loop), as most of the literature writes them,
+and turn with it when the ground link's angle is a design variable; the
+default ``"absolute"`` measures them from the x axis.
+
 The motion runs monotonically from ``θ_1`` through every target in turn, in one
 direction; for a closed path it then returns to ``θ_1``: one full turn.  The
 **order defect** (targets not reached in order within one turn) is the
@@ -77,6 +83,8 @@ class Timing:
         self.n = n_rows - 1 if dropped_last else n_rows
         self.setting: dict[str, Any] | None = None
         self.start: float | None = None
+        #: "absolute" (from the x axis) or "ground" (from the ground link), prescribed only
+        self.relative_to = "absolute"
         self._dir = 1.0
         self._offsets = np.zeros(self.n)
         if timing is None:
@@ -94,7 +102,11 @@ class Timing:
     def _prescribed(self, timing: Mapping[str, Any], n_rows: int) -> None:
         if not isinstance(timing, Mapping):
             raise ValueError(f"timing must be a mapping or None, got {timing!r}")
-        keys = set(timing)
+        keys = set(timing) - {"relative_to"}
+        rel = timing.get("relative_to", "absolute")
+        if rel not in ("absolute", "ground"):
+            raise ValueError(f"timing relative_to must be 'absolute' or 'ground', got {rel!r}")
+        self.relative_to = str(rel)
         if keys == {"angles"}:
             ang = np.asarray(timing["angles"], dtype=float).reshape(-1)
             if ang.size != n_rows:
@@ -123,7 +135,9 @@ class Timing:
             self.setting = {"start": start, "increments": [float(v) for v in inc]}
         else:
             raise ValueError("timing must be {'angles': [...]} or {'start': s, 'increments': "
-                             f"[...]}}, got keys {sorted(keys)}")
+                             f"[...]}} (with 'relative_to' optional), got keys {sorted(keys)}")
+        if self.relative_to == "ground":
+            self.setting["relative_to"] = "ground"
         if np.any(inc == 0.0) or not (np.all(inc > 0) or np.all(inc < 0)):
             raise ValueError("prescribed crank increments must be non-zero and all of one sign "
                              "(one direction of rotation)")
