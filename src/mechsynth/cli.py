@@ -16,15 +16,17 @@ import threading
 import time
 import warnings
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import click
-from rich.console import Console
-from rich.markup import escape
 
-from . import __version__
 from .errors import UserError
-from .problems import PROBLEMS, DesignError, Problem, get_problem
+from .problems import PROBLEMS
+
+if TYPE_CHECKING:
+    from rich.console import Console
+
+    from .problems import Problem
 
 __all__ = ["cli", "main"]
 
@@ -65,6 +67,8 @@ def build_problem(name: str, **settings: Any) -> Problem:
             f"unknown problem '{name}'; known problems: {', '.join(sorted(PROBLEMS))} "
             "(or a problem file ending in .toml)"
         )
+    from .problems import get_problem
+
     try:
         return get_problem(name, **settings)
     except (TypeError, ValueError) as e:
@@ -125,6 +129,8 @@ def design_from(path: str, data: Any, problem: Problem) -> dict[str, Any]:
         if isinstance(full, dict) and set(full) == set(problem.variables) != set(design):
             design = full  # e.g. a solved-cranks biped result evaluated with its crank angles
         data = design
+    from .problems import DesignError
+
     try:
         problem.design_vector(data, where=path)
     except DesignError as e:
@@ -191,8 +197,17 @@ class ProgressDisplay:
 
 
 # ----------------------------------------------------------------- commands
+class _Version:
+    """``mechsynth.__version__``, looked up only when ``--version`` prints it."""
+
+    def __str__(self) -> str:
+        from . import __version__
+
+        return __version__
+
+
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
-@click.version_option(__version__, prog_name="mechsynth")
+@click.version_option(_Version(), prog_name="mechsynth")  # type: ignore[arg-type]
 def cli() -> None:
     """mechsynth: optimal dimensional synthesis of planar linkages.
 
@@ -621,6 +636,8 @@ def _title(data: dict[str, Any]) -> str:
 
 
 def _print_notes(console: Console, data: dict[str, Any]) -> None:
+    from rich.markup import escape
+
     for note in (data.get("report", {}) or {}).get("notes", []) or []:
         console.print(f"note: {escape(str(note))}")
     if not data.get("feasible"):
@@ -1029,7 +1046,7 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         click.echo("interrupted", err=True)
         return 130
-    except (UserError, DesignError) as e:
+    except UserError as e:  # a DesignError is a ValueError: the clause below says the same
         if debug:
             raise
         click.echo(f"error: {_one_line(str(e))}", err=True)

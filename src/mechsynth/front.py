@@ -79,13 +79,17 @@ import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import click
-import numpy as np
 
 from .errors import UserError
-from .run import RunResult, jsonable, result_from, write_json
+
+if TYPE_CHECKING:
+    from .run import RunResult
+
+# numpy and .run are imported where used: the CLI imports this module to register
+# ``mechsynth front``, and ``mechsynth --help`` should not pay for them.
 
 __all__ = [
     "DEFAULT_BOUNDS",
@@ -217,6 +221,8 @@ def _metric(data: Mapping[str, Any], name: str) -> float:
 
 
 def _canon(obj: Any) -> str:
+    from .run import jsonable
+
     return json.dumps(jsonable(obj), sort_keys=True, allow_nan=False)
 
 
@@ -343,6 +349,8 @@ class FrontResult:
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-able summary (no per-point reports)."""
+        from .run import jsonable
+
         return jsonable({
             "schema": SCHEMA,
             "problem": self.problem,
@@ -451,8 +459,11 @@ def trace_front(
         On bad input (unknown problem or algorithm, bad bounds, seeds, ratio or
         settings).
     """
+    import numpy as np
+
     from .algorithms import ALGORITHMS, get_algorithm
     from .problems import get_problem
+    from .run import jsonable
 
     if problem not in FRONT_PROBLEMS:
         raise UserError(f"a front can be traced for problem(s) {', '.join(FRONT_PROBLEMS)} "
@@ -588,6 +599,10 @@ def _trace_one(
     emit: FrontProgress,
 ) -> FrontPoint:
     """Run every seed at one bound, keep the best, compare with the carried design."""
+    import numpy as np
+
+    from .run import jsonable, result_from, write_json
+
     t0 = time.perf_counter()
 
     def cb(info: dict[str, Any]) -> None:
@@ -755,6 +770,7 @@ def _markdown(result: FrontResult) -> str:
 
 def _non_default_settings(settings: Mapping[str, Any]) -> dict[str, Any]:
     from .problems import get_problem
+    from .run import jsonable
 
     try:
         ref = get_problem("knee").settings()

@@ -18,7 +18,8 @@ from typing import Any
 
 import numpy as np
 
-from . import __version__
+import mechsynth
+
 from .algorithms.base import Algorithm, Callback, OptimizeResult
 from .problems.base import Problem
 
@@ -98,7 +99,7 @@ class RunResult:
     length_unit: str = "m"
     #: True when the user stopped the run (Ctrl-C): the design is the best found so far.
     interrupted: bool = False
-    version: str = __version__
+    version: str = field(default_factory=lambda: mechsynth.__version__)
     schema: str = SCHEMA
     environment: dict[str, str] = field(
         default_factory=lambda: {
@@ -224,7 +225,7 @@ def evaluate_design(problem: Problem, design: dict[str, Any]) -> dict[str, Any]:
         {
             "problem": problem.name,
             "problem_settings": problem.settings(),
-            "version": __version__,
+            "version": mechsynth.__version__,
             "design": problem.design_dict(x),
             "objective": float(ev.f[0]),
             "feasible": constraints_met and within,

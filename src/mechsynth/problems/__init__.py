@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 from importlib import import_module
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from .base import Constraint, DesignError, Problem
+if TYPE_CHECKING:
+    from .base import Constraint, DesignError, Problem
 
 __all__ = ["PROBLEMS", "Constraint", "DesignError", "Problem", "get_problem"]
 
@@ -17,6 +18,21 @@ PROBLEMS: dict[str, str] = {
     "motion": "mechsynth.problems.motion:MotionProblem",
     "function": "mechsynth.problems.function:FunctionProblem",
 }
+
+
+#: names of :mod:`.base` re-exported here, imported on first use (numpy is not
+#: needed to list the problems or build the command line)
+_FROM_BASE = ("Constraint", "DesignError", "Problem")
+
+
+def __getattr__(name: str) -> Any:
+    if name in _FROM_BASE:
+        from . import base
+
+        value = getattr(base, name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def get_problem(name: str, **settings: Any) -> Problem:

@@ -14,14 +14,16 @@ import os
 import time
 from contextlib import closing
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import click
-from rich.console import Console
 
 from ..errors import UserError
-from ..report.tables import make_console
-from .spec import PRESETS, StudySpec, apply_overrides, load_study, preset
+
+if TYPE_CHECKING:
+    from rich.console import Console
+
+    from .spec import StudySpec
 
 __all__ = ["runs_group", "study_command"]
 
@@ -33,11 +35,15 @@ _OPTION_NAMES = {
 
 
 def _console(stderr: bool = False, quiet: bool = False) -> Console:
+    from ..report.tables import make_console
+
     return make_console(quiet, stderr)
 
 
 def load_source(source: str) -> StudySpec:
     """A study file (``*.toml`` or any existing file) or a preset name."""
+    from .spec import PRESETS, load_study, preset
+
     if source in PRESETS:
         return preset(source)
     if source.endswith(".toml") or Path(source).is_file():
@@ -166,6 +172,7 @@ def study_command(source: str, out: str | None, resume: bool,
     """
     from .executors import ExecutorError, TaskError, make_executor
     from .runner import run_study, write_report
+    from .spec import apply_overrides
 
     spec = load_source(source)
     extra = _convenience_sets(spec, population, generations)
