@@ -8,7 +8,14 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from mechsynth.kinematics.library import load_linkage
-from mechsynth.kinematics.solve import input_grid, scores_at, solve_inputs
+from mechsynth.kinematics.solve import (
+    _backtrack,
+    _ordered_dp,
+    input_grid,
+    scores_at,
+    solve_inputs,
+    solve_ordered_inputs,
+)
 
 pytestmark = pytest.mark.filterwarnings("error")
 
@@ -196,3 +203,78 @@ def test_bound_designs_evaluate_bit_for_bit_like_the_program(name):
             r = bound.design_radicand(j)
             if r is not None:
                 assert np.array_equal(r, b.radicand[j][:, 0], equal_nan=True), j
+
+
+# ------------------------------------------------------------ ordered inputs
+def test_ordered_dp_is_the_cheapest_monotone_assignment():
+    """Against enumeration of every assignment 0 = w_1 <= ... <= w_m < W."""
+    import itertools
+
+    rng = np.random.default_rng(5)
+    for _ in range(30):
+        m, W = int(rng.integers(2, 5)), int(rng.integers(3, 8))
+        E = rng.random((m, W))
+        E[rng.random((m, W)) < 0.15] = np.inf
+        C = _ordered_dp(E[:, None, :])
+        cost = C[-1, 0].min()
+        best = min((sum(E[k, w[k]] for k in range(m)), w) for w in (
+            (0, *c) for c in itertools.combinations_with_replacement(range(W), m - 1)))
+        assert cost == pytest.approx(best[0]) or (np.isinf(cost) and np.isinf(best[0]))
+        if np.isfinite(cost):
+            idx = _backtrack(C[:, :1])[0]
+            assert idx[0] == 0 and np.all(np.diff(idx) >= 0)
+            assert sum(E[k, idx[k]] for k in range(m)) == pytest.approx(cost)
+
+
+@pytest.mark.parametrize("closed", [True, False])
+def test_ordered_inputs_recover_a_curves_own_timing_in_either_direction(closed):
+    x = FOURBAR.default_design()
+    rng = np.random.default_rng(2)
+    q = np.sort(rng.uniform(0.0, 2 * np.pi if closed else 4.0, 11))
+    z = FOURBAR(x[None, :], q).point("P")[0]
+    for targets, sign in ((z, 1.0), (z[::-1], -1.0)):
+        r = solve_ordered_inputs(FOURBAR, x[None, :], "P", targets, closed=closed)
+        assert r.direction[0] == sign
+        assert r.d2.max() <= 1e-24
+        want = q if sign > 0 else q[::-1]
+        np.testing.assert_allclose(np.mod(r.inputs[0] - want + np.pi, 2 * np.pi) - np.pi, 0.0,
+                                   atol=1e-10)
+    one_way = solve_ordered_inputs(FOURBAR, x[None, :], "P", z[::-1], closed=closed,
+                                   direction="ccw")
+    assert one_way.direction[0] == 1.0 and one_way.d2.max() > 1e-6
+
+
+def test_ordered_inputs_are_in_order_within_a_turn_for_every_design():
+    rng = np.random.default_rng(4)
+    x0 = FOURBAR.default_design()
+    X = x0 * (1 + 0.3 * rng.uniform(-1, 1, (400, x0.size)))
+    targets = rng.normal(0, 0.8, 9) + 1j * rng.normal(0, 0.8, 9)
+    for closed in (True, False):
+        r = solve_ordered_inputs(FOURBAR, X, "P", targets, closed=closed)
+        d = np.diff(r.inputs, axis=1) * r.direction[:, None]
+        assert np.all(d >= 0.0)
+        travel = (r.inputs[:, -1] - r.inputs[:, 0]) * r.direction
+        assert np.all(travel < 2 * np.pi) if closed else np.all(travel <= 2 * np.pi)
+        fin = np.isfinite(r.d2).all(axis=1)
+        assert fin.mean() > 0.3
+        # the solution is no worse than its own sampled assignment (the Newton steps
+        # only ever lower a target's distance before the order is restored)
+        m = FOURBAR(X[fin], r.inputs[fin])
+        d2 = np.abs(m.point("P") - targets[None, :]) ** 2
+        np.testing.assert_allclose(d2, r.d2[fin], rtol=1e-9, atol=1e-15)
+
+
+def test_path_with_ordered_inputs():
+    from mechsynth.problems.path import PathProblem
+
+    x = FOURBAR.default_design()
+    q = np.linspace(0.0, 2 * np.pi, 9, endpoint=False) + 0.2
+    z = FOURBAR(x[None, :], q).point("P")[0]
+    p = PathProblem(np.c_[z.real, z.imag], closed=True, crank_variables="ordered",
+                    circuit="fixed")
+    assert p.variables == FOURBAR.columns
+    assert p.evaluate(x).f[0] <= 1e-22 and p.evaluate(x).feasible[0]
+    rng = np.random.default_rng(0)
+    X = p.lower + rng.random((300, p.dim)) * (p.upper - p.lower)
+    g = p.evaluate(X).g[:, p.constraint_names.index("order")]
+    assert np.all(g[np.isfinite(g)] <= 1e-9)  # the order condition holds by construction

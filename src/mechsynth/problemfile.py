@@ -33,7 +33,8 @@ Layout
     [timing]                  # path only; default mode "free"
     mode = "free"             # "free" | "absolute" | "increments"
     variables = "increments"  # free: "increments" | "angles" (crank-angle variables) |
-                              # "solved" (path: each target's input solved per design)
+                              # "solved" (path: each target's input solved per design) |
+                              # "ordered" (path: solved in order within one turn)
     angles = [...]            # absolute: one crank angle per target row
     relative_to = "absolute"  # absolute, increments: "absolute" (from the x axis) |
                               # "ground" (from the ground link, as the literature writes it)
@@ -1256,7 +1257,7 @@ def _path_settings(
             if "variables" in tm:
                 settings["crank_variables"] = _choice(
                     ctx, tm["variables"], ("timing", "variables"),
-                    ("increments", "angles", "solved") if ptype == "path"
+                    ("increments", "angles", "solved", "ordered") if ptype == "path"
                     else ("increments", "angles")
                 )
         elif mode == "absolute":

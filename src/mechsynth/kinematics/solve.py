@@ -87,7 +87,15 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["SampledInputs", "SolvedInputs", "input_grid", "scores_at", "solve_inputs"]
+__all__ = [
+    "OrderedInputs",
+    "SampledInputs",
+    "SolvedInputs",
+    "input_grid",
+    "scores_at",
+    "solve_inputs",
+    "solve_ordered_inputs",
+]
 
 FloatArray = NDArray[np.float64]
 Penalty = Callable[[Any], ArrayLike]
@@ -486,3 +494,177 @@ def solve_inputs(
         edge=edge, samples=SampledInputs(grid, float(h), periodic, px, py, pen), offset=OFF,
         _bound=bound,
     )
+
+
+# ====================================================== ordered (monotone) inputs
+@dataclass
+class OrderedInputs:
+    """What :func:`solve_ordered_inputs` found, per design (arrays (n, m) or (n,)).
+
+    Attributes
+    ----------
+    inputs : ndarray (n, m)
+        The inputs, unwrapped: monotone in :attr:`direction` from the first target
+        and spanning less than one turn (a closed path) or at most one turn.
+    direction : ndarray (n,)
+        +1 (counter-clockwise) or −1.
+    d2 : ndarray (n, m)
+        Squared distance of the tracked point to each target there (inf where the
+        linkage does not assemble at the sampled assignment).
+    """
+
+    inputs: FloatArray
+    direction: FloatArray
+    d2: FloatArray
+    _bound: Any = field(default=None, repr=False)
+    _motion: Any = field(default=None, repr=False)
+
+    @property
+    def motion(self) -> Any:
+        """The program's motion at :attr:`inputs` (n, m), computed on first use."""
+        if self._motion is None:
+            self._motion = self._bound(self.inputs)
+        return self._motion
+
+
+def _ordered_dp(E: FloatArray) -> FloatArray:
+    """The dynamic programme of a monotone assignment of m targets to W window samples.
+
+    ``E`` (m, ..., W): the cost of target k at window sample w.  The assignment
+    ``0 = w_1 <= w_2 <= … <= w_m < W`` (the first target at the window's start)
+    of least ``Σ_k E[k, w_k]`` has cost ``min_w C[m − 1, ..., w]`` of the table
+    ``C[k, ..., w]`` returned (the cheapest assignment of targets 1 … k + 1 with
+    target k + 1 at w): running minima along the window, O(m·W), vectorised over
+    the middle axes; :func:`_backtrack` recovers the assignment.
+    """
+    C = np.empty_like(E)
+    C[0] = np.inf
+    C[0, ..., 0] = E[0, ..., 0]
+    for k in range(1, E.shape[0]):  # a loop over one population's targets, not its designs
+        np.minimum.accumulate(C[k - 1], axis=-1, out=C[k])
+        C[k] += E[k]
+    return C
+
+
+def _backtrack(C: FloatArray) -> NDArray[np.intp]:
+    """The window indices (..., m) of the assignment whose table is ``C`` (m, ..., W)."""
+    m, W = C.shape[0], C.shape[-1]
+    idx = np.empty((*C.shape[1:-1], m), dtype=np.intp)
+    idx[..., m - 1] = np.argmin(C[m - 1], axis=-1)
+    w = np.arange(W)
+    for k in range(m - 2, -1, -1):
+        idx[..., k] = np.argmin(np.where(w <= idx[..., k + 1, None], C[k], np.inf), axis=-1)
+    return idx
+
+
+def solve_ordered_inputs(
+    program: Any,
+    X: ArrayLike,
+    point: str,
+    targets: ArrayLike,
+    *,
+    closed: bool,
+    direction: str = "either",
+    samples: int = 72,
+    starts: int = 4,
+    newton: int = 4,
+    delta: float = 1e-4,
+) -> OrderedInputs:
+    """Per design, inputs that reach the targets *in order* within one turn, closest.
+
+    Free timing with the order condition kept exact: each design's tracked
+    point is sampled over a crank turn (``samples`` inputs, one program call),
+    and the inputs at the targets are the monotone assignment of least total
+    squared distance (:func:`_ordered_dp`), from each of the ``starts`` best
+    local minima of the first target's distance and in each allowed direction;
+    then ``newton`` Newton steps on each target's distance (central differences
+    of step ``delta``, each step within one sample and kept where closer), after
+    which the inputs are made monotone again by a running maximum (a pair that
+    crossed shares one input).  So every design gets an admissible timing: one
+    direction, the targets in their order, less than a turn.
+
+    Parameters
+    ----------
+    program : Program
+        A compiled linkage program with a crank input over a full turn.
+    X : array_like (n, d)
+    point : str
+        The tracked joint.
+    targets : array_like of complex (m,)
+    closed : bool
+        The targets are cyclic: the input returns to the first after the last.
+    direction : {"either", "ccw", "cw"}
+    samples, starts, newton, delta
+        As above.
+
+    Returns
+    -------
+    OrderedInputs
+        Deterministic in ``X`` and ``targets``.
+    """
+    X = np.atleast_2d(np.asarray(X, dtype=float))
+    n = X.shape[0]
+    z = np.asarray(targets, dtype=complex).reshape(-1)
+    m = z.size
+    grid, h, periodic, span = input_grid(program, samples)
+    if not periodic:
+        raise ValueError("solve_ordered_inputs: needs a crank input over a full turn")
+    M = grid.size
+    dirs = {"either": (1.0, -1.0), "ccw": (1.0,), "cw": (-1.0,)}[direction]
+    bound = program.bind(X)
+    with np.errstate(**_QUIET):
+        ms = bound(grid)
+        D = _d2(ms.x[point][:, None, :], ms.y[point][:, None, :],
+                z.real[None, :, None], z.imag[None, :, None])  # (n, m, M)
+        # start candidates: the best local minima of the first target's distance
+        d0 = D[:, 0, :]
+        local = (d0 <= np.roll(d0, 1, axis=1)) & (d0 <= np.roll(d0, -1, axis=1)) & np.isfinite(d0)
+        key = np.where(local, d0, np.inf)
+        c = min(int(starts), M)
+        cand = np.argsort(key, axis=1, kind="stable")[:, :c]  # (n, c)
+        best_cost = np.full(n, np.inf)
+        best_T = np.zeros((n, m))
+        best_dir = np.ones(n)
+        ar = np.arange(n)
+        for s in dirs:
+            # window sample w of start j is grid index (j + s·w) mod M: a slice of the
+            # doubled cycle (reversed for clockwise), gathered per design and candidate
+            Ds = D if s > 0 else np.roll(D[:, :, ::-1], 1, axis=2)
+            js = cand if s > 0 else np.mod(-cand, M)
+            view = np.lib.stride_tricks.sliding_window_view(
+                np.concatenate([Ds, Ds], axis=2), M, axis=2)  # (n, m, M + 1, M)
+            E = np.ascontiguousarray(view[ar[:, None], :, js].transpose(2, 0, 1, 3))
+            C = _ordered_dp(E)  # (m, n, c, M)
+            cost = C[-1].min(axis=-1)  # (n, c)
+            ic = np.argmin(cost, axis=1)
+            cst = cost[ar, ic]
+            wk = _backtrack(np.ascontiguousarray(C[:, ar, ic]))  # (n, m) window offsets
+            T = grid[cand[ar, ic]][:, None] + s * h * wk
+            take = cst < best_cost
+            best_cost = np.where(take, cst, best_cost)
+            best_T = np.where(take[:, None], T, best_T)
+            best_dir = np.where(take, s, best_dir)
+        T = best_T
+        tx, ty = np.broadcast_to(z.real, (n, m)), np.broadcast_to(z.imag, (n, m))
+        # Newton steps: ``newton`` at ``delta``, then two at delta/100 (the central
+        # difference's bias ∝ delta² would hold the squared distance near 1e-18)
+        for dl in [float(delta)] * int(newton) + ([float(delta) * 1e-2] * 2 if newton else []):
+            mt = bound(np.hstack([T - dl, T, T + dl]))
+            P3 = _d2(mt.x[point], mt.y[point], np.tile(tx, 3), np.tile(ty, 3))
+            fm, f0, fp = P3[:, :m], P3[:, m:2 * m], P3[:, 2 * m:]
+            step, ok = _newton(fm, f0, fp, np.isfinite(fm) & np.isfinite(f0) & np.isfinite(fp),
+                               dl, h)
+            if not ok.any():
+                break
+            P = T + step
+            mt = bound(P)
+            q0 = _d2(mt.x[point], mt.y[point], tx, ty)
+            T = np.where(ok & (q0 < f0), P, T)
+        # monotone again in the direction of rotation (a crossed pair shares an input)
+        sgn = best_dir[:, None]
+        T = sgn * np.maximum.accumulate(sgn * T, axis=1)
+        # within one turn of the first target (a closed path: strictly, to return to it)
+        T = sgn * np.minimum(sgn * T, sgn * T[:, :1] + (span - (1e-9 if closed else 0.0)))
+        mt = bound(T)
+        d2 = _d2(mt.x[point], mt.y[point], tx, ty)
+    return OrderedInputs(T, best_dir, d2, bound, mt)

@@ -134,7 +134,7 @@ class MotionProblem(LinkageTask):
             raise ValueError(f"motion: length_scale must be a positive number, "
                              f"got {length_scale!r}")
         self.length_scale = float(length_scale)
-        if crank_variables == "solved":
+        if crank_variables in ("solved", "ordered"):
             raise ValueError("motion: solved inputs find the closest point, not the closest "
                              "pose; use crank_variables 'increments' or 'angles'")
         self._link_in = link

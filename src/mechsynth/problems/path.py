@@ -80,7 +80,7 @@ class PathProblem(LinkageTask):
         [−1, 1]; ``1``/``-1``: every sign fixed at that value; ``"fixed"``: as
         the description states them.
     direction : {"either", "ccw", "cw"}
-    crank_variables : {"increments", "angles", "solved"}
+    crank_variables : {"increments", "angles", "solved", "ordered"}
         Encoding of free input angles.
     constraints : mapping of str to bool, optional
         Switches of :data:`CONSTRAINT_SWITCHES`.

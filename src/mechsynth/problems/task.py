@@ -188,7 +188,14 @@ class TaskContext:
     def __init__(self, prob: LinkageTask, X: NDArray[np.float64]) -> None:
         self.prob, self.X = prob, X
         self.Xp = X[:, prob._prog_idx]
-        if prob.timing.solved:
+        if prob.timing.encoding == "ordered":
+            from ..kinematics.solve import solve_ordered_inputs
+
+            o = solve_ordered_inputs(prob.program, self.Xp, prob.tracked, prob.targets,
+                                     closed=prob.closed, direction=prob.direction)
+            self.th = o.inputs
+            self.motion = o.motion
+        elif prob.timing.solved:
             from ..kinematics.solve import solve_inputs
 
             res = solve_inputs(prob.program, self.Xp, prob.tracked, prob.targets)
@@ -520,7 +527,8 @@ class LinkageTask(Problem):
     def _input_angle_keys(self) -> tuple[str, ...]:
         """``theta2_k`` (k >= 2) bounds keys where the input angles are not variables
         themselves (free timing encoded as increments, or solved): constraints."""
-        if self.timing_mode == "free" and self.crank_variables in ("increments", "solved"):
+        if self.timing_mode == "free" and self.crank_variables in ("increments", "solved",
+                                                                   "ordered"):
             first = 2 if self.crank_variables == "increments" else 1
             return tuple(f"theta2_{k}" for k in range(first, self.n_points + 1))
         return ()

@@ -14,6 +14,10 @@ design variables and back:
   design (the input at which the tracked point comes closest,
   :func:`~mechsynth.kinematics.solve.solve_inputs`), and the order condition
   reads the solved angles as the ``angles`` encoding does;
+* **free**, ``ordered``: no variables; the inputs are solved per design as the
+  closest assignment that reaches the targets in order within one turn
+  (:func:`~mechsynth.kinematics.solve.solve_ordered_inputs`), so the order
+  condition holds by construction;
 * **prescribed absolute** (``{"angles": [...]}``): nothing to search;
 * **prescribed increments** (``{"start": s, "increments": [...]}``): the design
   variable ``theta2_start`` when ``start`` is None.
@@ -75,9 +79,9 @@ class Timing:
                  encoding: str = "increments") -> None:
         if direction not in ("either", "ccw", "cw"):
             raise ValueError(f"direction must be 'either', 'ccw' or 'cw', got {direction!r}")
-        if encoding not in ("increments", "angles", "solved"):
-            raise ValueError(f"crank_variables must be 'increments', 'angles' or 'solved', "
-                             f"got {encoding!r}")
+        if encoding not in ("increments", "angles", "solved", "ordered"):
+            raise ValueError("crank_variables must be 'increments', 'angles', 'solved' or "
+                             f"'ordered', got {encoding!r}")
         self.closed, self.dropped_last = closed, dropped_last
         self.direction, self.encoding = direction, encoding
         self.n = n_rows - 1 if dropped_last else n_rows
@@ -162,7 +166,7 @@ class Timing:
         """The timing's design variables, in order."""
         if self.mode == "free" and self.encoding == "angles":
             return [f"theta2_{k + 1}" for k in range(self.n)]
-        if self.mode == "free" and self.encoding == "solved":
+        if self.mode == "free" and self.encoding in ("solved", "ordered"):
             return []  # the inputs are solved per design and target (solved())
         if self.mode == "free":
             names = ["theta2_1"] + [f"dtheta2_{k + 1}" for k in range(1, self.n)]
@@ -184,7 +188,7 @@ class Timing:
     @property
     def solved(self) -> bool:
         """True when the inputs are not variables but solved per design and target."""
-        return self.mode == "free" and self.encoding == "solved"
+        return self.mode == "free" and self.encoding in ("solved", "ordered")
 
     def angles(self, X: NDArray[np.float64]) -> NDArray[np.float64]:
         """Input angles at the targets, shape (n, N) (not for solved inputs)."""
