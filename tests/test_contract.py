@@ -1,7 +1,8 @@
 """The contract every registered problem keeps with the readers (issue 10).
 
 For each problem (knee, the knee's four-bar formulation, the biped in both crank
-modes, path with the four-bar and with a six-bar): the typed report agrees with
+modes, path with the four-bar, with a six-bar and matching a shape, the curve,
+motion and function tasks): the typed report agrees with
 ``evaluate`` (every constraint row equals its g column), it has every field, a
 design round-trips through ``result.json``, ``evaluate --design result.json``
 reproduces the run's objective, and the picture and the DXF are drawn from it.
@@ -31,6 +32,11 @@ CASES = {
     "biped-solved": ("biped", {"cranks": "solved"}),
     "path-fourbar": ("path", {"targets": _EIGHT}),
     "path-stephenson3": ("path", {"targets": _EIGHT, "linkage": "stephenson3"}),
+    "path-shape": ("path", {"targets": _EIGHT, "match": "shape+scale"}),
+    "curve-fourbar": ("curve", {"targets": _EIGHT, "closed": True, "samples": 10}),
+    "motion-fourbar": ("motion", {"targets": [[p[0], p[1], 0.3 * k]
+                                              for k, p in enumerate(_EIGHT[:5])]}),
+    "function-fourbar": ("function", {"targets": [[0.2 * k, 0.1 * k * k] for k in range(1, 6)]}),
 }
 
 

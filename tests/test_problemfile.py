@@ -68,13 +68,13 @@ points = [[0.0, 0.0], [1.0, 0.2], [2.0, 0.1], [3.0, -0.3]]
 
 # ------------------------------------------------------------------- examples
 def test_example_names_and_text_match_package_data():
-    assert set(example_names()) == {"path", "motion", "function", "knee", "biped"}
+    assert set(example_names()) == {"path", "motion", "function", "curve", "knee", "biped"}
     for n in example_names():
         f = resources.files("mechsynth.examples").joinpath(f"{n}.toml")
         assert example_text(n) == f.read_text("utf-8")
         tomllib.loads(example_text(n))  # valid TOML
     with pytest.raises(UserError, match="unknown example 'nope'; allowed: path, motion, "
-                                        "function, knee, biped"):
+                                        "function, curve, knee, biped"):
         example_text("nope")
 
 
@@ -253,7 +253,7 @@ BAD = [
     (_swap('type = "path"', 'type = "path"\ntype = "knee"'), ["TOML syntax error"]),
     (
         _swap('type = "path"', 'type = "crank"'),
-        ["[problem] key 'type' (line 3)", "found 'crank'", "'path', 'knee', 'biped'"],
+        ["[problem] key 'type' (line 3)", "found 'crank'", "'path', 'curve', 'knee', 'biped'"],
     ),
     (_swap('type = "path"', "type = 3"), ["[problem] key 'type'", "found 3"]),
     (_swap('type = "path"\n', ""), ["[problem]", "missing required key 'type'"]),

@@ -218,6 +218,7 @@ def cli() -> None:
       path      path generation through your points (--targets CSV, --linkage)
       motion    rigid-body guidance through your poses (x, y, angle)
       function  an output angle following a function of the crank angle
+      curve     a shape: your curve up to position, orientation and size
     Every command writes under ./out/ unless told otherwise.
     """
 
@@ -268,6 +269,12 @@ _task_options = [
                  help="Function problem: the output angles f(x) maps onto (deg)."),
     click.option("--points", type=click.IntRange(3, 50),
                  help="Function problem: precision points, Chebyshev spaced  [default: 5]"),
+    click.option("--match", type=click.Choice(["shape", "shape+scale", "points"]),
+                 help="Curve problem: what the curve is matched up to  [default: shape "
+                      "(position, orientation and size free)]"),
+    click.option("--samples", type=click.IntRange(3, 200),
+                 help="Curve problem: points the curve is resampled at by arc length  "
+                      "[default: 24]"),
 ]
 
 
@@ -288,7 +295,7 @@ def _pair(text: str | None, option: str) -> tuple[float, float]:
 def _task_from_cli(name: str, targets: str | None, timing: str | None, unit: str | None,
                    linkage: str | None, tracked: str | None, opts: dict[str, Any],
                    err: Console | None) -> Problem:
-    """The motion or function problem of the command line's task options."""
+    """The motion, function or curve problem of the command line's task options."""
     import math
 
     from .kinematics.linkage import LinkageError
@@ -304,7 +311,24 @@ def _task_from_cli(name: str, targets: str | None, timing: str | None, unit: str
         except LinkageError as e:
             raise UserError(f"--linkage {linkage}: {e}") from None
         settings["linkage"] = linkage if not Path(linkage).suffix else lk
-    if name == "function":
+    curve_opts = [o for o in ("match", "samples") if opts.get(o) is not None]
+    if curve_opts and name != "curve":
+        raise UserError(f"--{'/--'.join(curve_opts)} apply to the 'curve' problem only")
+    if name == "curve":
+        if timing or opts.get("link") or opts.get("output_link") or opts.get("function_expr"):
+            raise UserError("--timing/--link/--output-link/--function do not apply to 'curve' "
+                            "(its timing is free; it matches a shape)")
+        if not targets:
+            raise UserError("problem 'curve' needs --targets FILE.csv (x,y columns: the "
+                            "curve's points in order)")
+        lu = unit or "m"
+        pts = parse_columns_csv(_read_text(Path(targets), "CSV file"), ("x", "y"),
+                                units={"x": lu, "y": lu}, source=targets, min_points=2)
+        settings.update(targets=pts, length_unit=lu)
+        if tracked:
+            settings["tracked"] = tracked
+        settings.update({o: opts[o] for o in curve_opts})
+    elif name == "function":
         if tracked or opts.get("link") or timing:
             raise UserError("--tracked/--link/--timing do not apply to 'function' (its timing "
                             "is its input angles)")
@@ -495,7 +519,7 @@ def run_cmd(target: str, algorithm: str | None, seed: int, population: int | Non
             linkage: str | None, tracked: str | None,
             out: str | None, force: bool, allow_roots: tuple[str, ...], quiet: bool,
             as_json: bool, no_plot: bool, **task_opts: Any) -> None:
-    """Synthesise a mechanism: TARGET is knee, biped, path, motion, function or a FILE.toml.
+    """Synthesise a mechanism: TARGET is knee, biped, path, motion, function, curve or a FILE.toml.
 
     The output folder is created and checked before the search.  Ctrl-C stops
     the search after the current generation and saves the best design so far
@@ -536,10 +560,10 @@ def run_cmd(target: str, algorithm: str | None, seed: int, population: int | Non
             raise UserError("--length-max/--pivot-box/--cranks do not apply to 'path'; use a "
                             "problem file's [bounds] (mechsynth example path)")
         if any(v is not None for v in task_opts.values()):
-            raise UserError("--angle-unit/--link/--output-link/--function/... apply to the "
-                            "'motion' and 'function' problems")
+            raise UserError("--angle-unit/--link/--output-link/--function/--match/... apply to "
+                            "the 'motion', 'function' and 'curve' problems")
         problem = _path_from_cli(targets, timing, unit, err, linkage, tracked)
-    elif target in ("motion", "function"):
+    elif target in ("motion", "function", "curve"):
         if length_max is not None or pivot_box is not None or cranks is not None:
             raise UserError(f"--length-max/--pivot-box/--cranks do not apply to '{target}'")
         problem = _task_from_cli(target, targets, timing, unit, linkage, tracked, task_opts,
@@ -548,7 +572,7 @@ def run_cmd(target: str, algorithm: str | None, seed: int, population: int | Non
         if targets or timing or unit or linkage or tracked or any(
                 v is not None for v in task_opts.values()):
             raise UserError("--targets/--timing/--unit/--linkage/--tracked and the task "
-                            "options apply to the path, motion and function problems")
+                            "options apply to the path, motion, function and curve problems")
         if target not in PROBLEMS:
             build_problem(target)  # the unknown-problem message
         algorithm = algorithm or DEFAULT_ALGORITHM.get(target, "lshade")

@@ -163,18 +163,19 @@ PROBLEM_TYPES: dict[str, str] = {
     "motion": "mechsynth.problems.motion:MotionProblem",
     "function": "mechsynth.problems.function:FunctionProblem",
     "path": "mechsynth.problems.path:PathProblem",
+    "curve": "mechsynth.problems.curve:CurveProblem",
     "knee": "mechsynth.problems.knee:KneeProblem",
     "biped": "mechsynth.problems.biped:BipedProblem",
 }
 #: problem type -> the mechanism it synthesises (the optional ``[problem].mechanism``).
 MECHANISMS: dict[str, str] = {"path": "fourbar", "motion": "fourbar", "function": "fourbar",
-                              "knee": "watt1", "biped": "eightbar"}
+                              "curve": "fourbar", "knee": "watt1", "biped": "eightbar"}
 #: length unit -> metres per unit.
 LENGTH_UNITS: dict[str, float] = {"m": 1.0, "mm": 1e-3}
 #: angle unit -> radians per unit.
 ANGLE_UNITS: dict[str, float] = {"deg": math.pi / 180.0, "rad": 1.0}
 #: shipped example files (package data ``mechsynth/examples/NAME.toml``).
-EXAMPLES: tuple[str, ...] = ("path", "motion", "function", "knee", "biped")
+EXAMPLES: tuple[str, ...] = ("path", "motion", "function", "curve", "knee", "biped")
 #: default algorithm of a file that names none.
 DEFAULT_ALGORITHM = "lshade"
 #: the most target points a problem takes (inline or CSV): a synthesis problem with
@@ -1015,7 +1016,7 @@ def _build(ctx: _Ctx, data: dict[str, Any], base: Path) -> ProblemSpec:
 
     if ptype == "path":
         settings = _path_settings(ctx, data, prob, lunit, aunit, base, cls)
-    elif ptype in ("motion", "function"):
+    elif ptype in ("motion", "function", "curve"):
         settings = _path_settings(ctx, data, prob, lunit, aunit, base, cls, ptype)
     else:
         settings = _generic_settings(ctx, data, prob, ptype, lunit, aunit, base, cls)
@@ -1052,7 +1053,7 @@ def _build(ctx: _Ctx, data: dict[str, Any], base: Path) -> ProblemSpec:
 #: the target columns of each task type, and their unit kinds.
 TASK_COLUMNS: dict[str, tuple[str, ...]] = {
     "path": ("x", "y"), "knee": ("x", "y"), "motion": ("x", "y", "angle"),
-    "function": ("input", "output"),
+    "function": ("input", "output"), "curve": ("x", "y"),
 }
 
 
@@ -1153,7 +1154,8 @@ def _linkage_section(ctx: _Ctx, v: Any, base: Path) -> dict[str, Any]:
 
 #: ``[problem]`` keys of each task type besides type, mechanism, title, curve_samples.
 _TASK_KEYS: dict[str, tuple[str, ...]] = {
-    "path": (), "motion": ("link", "length_scale"), "function": ("output",),
+    "path": ("match",), "motion": ("link", "length_scale"), "function": ("output",),
+    "curve": ("match", "samples"),
 }
 
 
@@ -1203,6 +1205,18 @@ def _path_settings(
     if "length_scale" in prob:
         settings["length_scale"] = _number(ctx, prob["length_scale"],
                                            ("problem", "length_scale"))
+    if "match" in prob:
+        from .problems.path import MATCHES
+
+        settings["match"] = _choice(ctx, prob["match"], ("problem", "match"), MATCHES)
+    if "samples" in prob:
+        settings["samples"] = _integer(ctx, prob["samples"], ("problem", "samples"), 3)
+        if settings["samples"] > 200:
+            raise ctx.fail(("problem", "samples"), "too many samples", settings["samples"],
+                           "an integer in [3, 200]")
+    if ptype == "curve" and "timing" in data:
+        raise ctx.fail(("timing",), "a curve's timing is free (its points are resampled)",
+                       None, "no [timing] table", show_found=False)
     if ptype == "function" and "timing" in data:
         raise ctx.fail(("timing",), "a function problem's timing is its input angles", None,
                        "no [timing] table", show_found=False)

@@ -17,6 +17,7 @@ PROBLEMS: dict[str, str] = {
     "path": "mechsynth.problems.path:PathProblem",
     "motion": "mechsynth.problems.motion:MotionProblem",
     "function": "mechsynth.problems.function:FunctionProblem",
+    "curve": "mechsynth.problems.curve:CurveProblem",
 }
 
 

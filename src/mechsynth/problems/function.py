@@ -32,10 +32,16 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..kinematics.linkage import Crank, Ground, GroundPolar, Linkage, Rigid
+from ..kinematics.linkage import Linkage, Rigid
 from .motion import wrap
 from .report import DesignReport, PointPair, constraint_rows
-from .task import DEFAULT_TRANSMISSION, LinkageTask, TaskContext, resolve_linkage
+from .task import (
+    DEFAULT_TRANSMISSION,
+    LinkageTask,
+    TaskContext,
+    frame_normalisation,
+    resolve_linkage,
+)
 
 __all__ = [
     "FunctionProblem",
@@ -214,34 +220,20 @@ def scale_free_normalisation(linkage: Linkage) -> dict[str, float]:
     """The variables a task on angles alone fixes: position, orientation, scale, and points.
 
     Angles do not change when the whole linkage moves, turns or scales, nor
-    with a rigid point that no dyad is placed from.  Fixed: the crank pivot's
-    coordinates (at 0), the direction and length of a ground pivot placed from
-    the crank pivot in polar form (0 and 1: the ground link of an input
-    four-bar), and the coordinates of rigid points on which nothing depends.
+    with a rigid point that no dyad is placed from.  Fixed: the frame of
+    :func:`~mechsynth.problems.task.frame_normalisation` (the crank pivot at 0,
+    the input four-bar's ground link along x with length 1), and the
+    coordinates of rigid points on which nothing depends.
     """
-    cp = linkage.input.placement
-    out: dict[str, float] = {}
-    pivot = linkage.joint(cp.pivot).placement if isinstance(cp, Crank) else None
-    if isinstance(pivot, Ground):
-        for ref in (pivot.x, pivot.y):
-            if isinstance(ref, str):
-                out[ref] = 0.0
-    for j in linkage.joints:
-        p = j.placement
-        if isinstance(p, GroundPolar) and isinstance(cp, Crank) and p.origin == cp.pivot:
-            if isinstance(p.angle, str):
-                out.setdefault(p.angle, 0.0)
-            if isinstance(p.length, str):
-                out.setdefault(p.length, 1.0)
-            break
+    out = frame_normalisation(linkage, 1.0)
     used = {d for j in linkage.joints for d in j.depends_on}
     for j in linkage.joints:
         p = j.placement
         if isinstance(p, Rigid) and p.form in ("coords", "polar") and j.name not in used:
             for ref in (p.a, p.b):
-                if isinstance(ref, str):
+                if isinstance(ref, str) and not linkage.variable(ref).fixed:
                     out.setdefault(ref, 0.0 if p.form == "coords" else 1.0)
-    return {k: v for k, v in out.items() if not linkage.variable(k).fixed}
+    return out
 
 
 class FunctionProblem(LinkageTask):

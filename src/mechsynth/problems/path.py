@@ -18,6 +18,24 @@ Objective
 ---------
 ``J = Σ_k |P(θ_k) − T_k|²`` (length unit²).  Metrics: RMS distance (the
 headline), mean and max distance.
+
+Shape matching
+--------------
+With ``match = "shape"`` the targets are matched up to position, orientation
+and scale, with ``"shape+scale"`` up to position and orientation (the default
+``"points"`` is the objective above): ``J = min_{a, b} Σ_k |T_k − (a·P(θ_k) +
+b)|²`` over complex ``a`` (any ``|a|``, or ``|a| = 1``) and ``b``, in closed
+form per design: with the centred ``p_k = P_k − P̄`` and ``t_k = T_k − T̄``,
+``a = ⟨p, t⟩ / ‖p‖²`` (or ``⟨p, t⟩ / |⟨p, t⟩|``), ``b = T̄ − a·P̄``, so ``J =
+‖t‖² − |⟨p, t⟩|² / ‖p‖²`` (or ``‖t‖² + ‖p‖² − 2|⟨p, t⟩|``).  By Parseval's
+theorem this is the distance of the two point sets' Fourier descriptors with
+the translation term dropped and the rotation and scale fitted.  The
+linkage's frame is then fixed (:func:`~mechsynth.problems.task.frame_normalisation`:
+the crank pivot at the origin, the input four-bar's ground link along x and,
+for ``"shape"``, of the targets' size), and the report gives the transform
+and the design moved, turned and scaled onto the targets.  The residuals
+``T_k − (a·P_k + b)`` are the least-squares polish's (a variable projection:
+``a`` and ``b`` are eliminated).
 """
 
 from __future__ import annotations
@@ -30,7 +48,7 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..kinematics.linkage import RRP, RRR, Linkage, Rigid
+from ..kinematics.linkage import RRP, RRR, Crank, Ground, GroundPolar, Linkage, Rigid
 from .report import DesignReport, PointPair, constraint_rows
 from .task import (
     CONSTRAINT_SWITCHES,
@@ -40,14 +58,19 @@ from .task import (
     as_points,
     default_bounds,
     diagonal_range,
+    frame_normalisation,
     resolve_linkage,
     segments,
 )
 from .timing import TWO_PI
 
+#: what the targets are matched up to (module docstring, "Shape matching").
+MATCHES = ("points", "shape", "shape+scale")
+
 __all__ = [
     "CONSTRAINT_SWITCHES",
     "DEFAULT_TRANSMISSION",
+    "MATCHES",
     "PathProblem",
     "default_bounds",
     "diagonal_range",
@@ -90,6 +113,8 @@ class PathProblem(LinkageTask):
         Per variable, or groups: ``"lengths"``, ``"pivot"`` (ground-pivot
         coordinates), ``"theta2"`` (absolute input-angle variables),
         ``"dtheta2"`` (increments, minimum >= 0).
+    match : {"points", "shape", "shape+scale"}
+        What the targets are matched up to (module docstring).
     length_unit : {"m", "mm"}
     close_tol : float
     curve_samples : int
@@ -121,7 +146,15 @@ class PathProblem(LinkageTask):
         close_tol: float = 1e-9,
         curve_samples: int = 360,
         motion_samples: int = 48,
+        match: str = "points",
     ) -> None:
+        if match not in MATCHES:
+            raise ValueError(f"path: match must be one of {', '.join(MATCHES)}, got {match!r}")
+        if match != "points" and crank_variables in ("solved", "ordered"):
+            raise ValueError(f"path: solved inputs find the points closest to the targets before "
+                             f"the shape is aligned; with match = {match!r} use crank_variables "
+                             "'increments' or 'angles'")
+        self.match = match
         rows = as_points(targets)
         if rows.size < self.min_targets:
             raise ValueError(f"path: need at least {self.min_targets} target points, "
@@ -157,13 +190,19 @@ class PathProblem(LinkageTask):
             raise ValueError(f"path: a closed path needs at least {self.min_targets} distinct "
                              f"points, got {self.targets.size}")
         self.n_points = int(self.targets.size)
+        fixed = None
+        if match != "points":
+            base = resolve_linkage(linkage)
+            z = self.targets
+            size = abs(complex(np.ptp(z.real), np.ptp(z.imag)))
+            fixed = frame_normalisation(base, size if match == "shape" else None)
 
         self._setup_task(
             n_rows=rows.size, scale_points=self.targets, linkage=linkage, tracked=tracked,
             timing=timing, circuit=circuit, direction=direction,
             crank_variables=crank_variables, constraints=constraints,
             transmission=transmission, bounds=bounds, curve_samples=curve_samples,
-            motion_samples=motion_samples)
+            motion_samples=motion_samples, fixed=fixed)
 
     def settings(self) -> dict[str, Any]:
         """JSON-able settings that rebuild this problem (targets as given)."""
@@ -171,11 +210,97 @@ class PathProblem(LinkageTask):
             "targets": [[float(z.real), float(z.imag)] for z in self._rows],
             **self.task_settings(),
             "close_tol": self.close_tol,
+            **({"match": self.match} if self.match != "points" else {}),
         }
 
+    def alignment(self, P: NDArray[np.complex128]) -> tuple[NDArray, NDArray]:
+        """The transform ``z -> a·z + b`` (each (n, 1)) that best lays points ``P`` (n, N)
+        onto the targets under :attr:`match` (module docstring); ``a = 1, b = 0`` for
+        ``"points"``."""
+        n = P.shape[0]
+        if self.match == "points":
+            return np.ones((n, 1), dtype=complex), np.zeros((n, 1), dtype=complex)
+        T = self.targets[None, :]
+        mp = P.mean(axis=1, keepdims=True)
+        mt = T.mean(axis=1, keepdims=True)
+        pc, tc = P - mp, T - mt
+        inner = (np.conj(pc) * tc).sum(axis=1, keepdims=True)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            if self.match == "shape":
+                a = inner / (pc.real * pc.real + pc.imag * pc.imag).sum(axis=1, keepdims=True)
+            else:
+                mag = np.abs(inner)
+                a = np.where(mag > 0.0, inner / np.where(mag > 0.0, mag, 1.0), 1.0 + 0j)
+        return a, mt - a * mp
+
+    def design_in_target_frame(self, x: ArrayLike, a: complex, b: complex
+                               ) -> tuple[dict[str, float] | None, str]:
+        """The linkage's variables after the similarity ``z -> a·z + b``, or None and why.
+
+        Lengths and frame coordinates scale by ``|a|``; ground pivots move as
+        points; absolute angles (a ground pivot's polar angle, a line fixed in
+        ground) turn by ``arg a``; angles within a link stay; the input turns by
+        ``arg a`` too (the report's ``input_offset_deg``).  A literal number in
+        the description that would have to change, or a variable shared by two
+        roles that change differently, makes the transform inexpressible.
+        """
+        x = np.asarray(x, dtype=float).reshape(-1)
+        Xp = x[None, self._prog_idx]
+        vals = {v.name: float(np.asarray(self._ref(Xp, v.name)).reshape(-1)[0])
+                if v.kind != "sign" else float(np.sign(np.asarray(self._ref(Xp, v.name)))
+                                                .reshape(-1)[0])
+                for v in self.program.variables}
+        rho, phi = abs(a), float(np.angle(a))
+        out: dict[str, float] = {}
+        problems: list[str] = []
+
+        def value(ref: Any) -> float:
+            return vals[ref] if isinstance(ref, str) else float(ref)
+
+        def put(ref: Any, new: float, what: str) -> None:
+            if not isinstance(ref, str):
+                if not math.isclose(new, float(ref), rel_tol=1e-12, abs_tol=1e-12):
+                    problems.append(f"the literal {what} {ref:g} would have to change")
+                return
+            if ref in out and not math.isclose(out[ref], new, rel_tol=1e-9, abs_tol=1e-12):
+                problems.append(f"{ref!r} is shared by roles that change differently")
+            out[ref] = new
+
+        for j in self.linkage.joints:
+            p = j.placement
+            if isinstance(p, Ground):
+                w = a * complex(value(p.x), value(p.y)) + b
+                put(p.x, w.real, "coordinate")
+                put(p.y, w.imag, "coordinate")
+            elif isinstance(p, GroundPolar):
+                put(p.length, rho * value(p.length), "length")
+                put(p.angle, value(p.angle) + phi, "angle")
+            elif isinstance(p, Crank):
+                put(p.length, rho * value(p.length), "length")
+            elif isinstance(p, RRR):
+                put(p.l1, rho * value(p.l1), "length")
+                put(p.l2, rho * value(p.l2), "length")
+            elif isinstance(p, RRP):
+                put(p.length, rho * value(p.length), "length")
+                if p.line.angle is not None:
+                    turn = phi if p.line.along is None else 0.0
+                    put(p.line.angle, value(p.line.angle) + turn, "angle")
+            elif isinstance(p, Rigid):
+                put(p.a, rho * value(p.a), "length")
+                if p.form != "polar":
+                    put(p.b, rho * value(p.b), "length")
+        if problems:
+            return None, "the design cannot be given in the targets' frame: " + problems[0]
+        return {v: out.get(v, vals[v]) for v in vals}, ""
+
     def _residuals(self, ctx: TaskContext) -> NDArray[np.float64]:
-        """``(n, N, 2)``: the x and y errors ``P(θ_k) − T_k`` of each target."""
-        err = ctx.motion.point(self.tracked) - self.targets[None, :]
+        """``(n, N, 2)``: the x and y errors of each target, ``P(θ_k) − T_k`` (or, when
+        matching a shape, ``a·P(θ_k) + b − T_k`` with the best transform)."""
+        P = ctx.motion.point(self.tracked)
+        if self.match != "points":
+            a, b = self.alignment(P)
+            P = a * P + b
+        err = P - self.targets[None, :]
         return np.stack([err.real, err.imag], axis=2)
 
     # ------------------------------------------------------------ reports
@@ -185,6 +310,14 @@ class PathProblem(LinkageTask):
         X = x[None, :]
         ctx = TaskContext(self, X)
         P = ctx.motion.point(self.tracked)[0]
+        a_, b_ = self.alignment(P[None, :])
+        a, b = complex(a_[0, 0]), complex(b_[0, 0])
+
+        def tf(z: Any) -> Any:
+            """Generated points in the targets' frame (the identity matching points)."""
+            return z if self.match == "points" else a * z + b
+
+        P = tf(P)
         ev = self.evaluate(X)
         d = np.abs(P - self.targets)
         finite = bool(np.all(np.isfinite(d)))
@@ -213,15 +346,20 @@ class PathProblem(LinkageTask):
         curves: dict[str, list[tuple[float, float]]] = {}
         t_full = ctx.th[0, 0] + np.linspace(0.0, TWO_PI, self.curve_samples + 1)
         full = self.motion(X, t_full[None, :])
-        for i, seg in enumerate(segments(full.point(self.tracked)[0], full.assembled[0])):
+        for i, seg in enumerate(segments(tf(full.point(self.tracked)[0]), full.assembled[0])):
             curves["coupler_curve" if i == 0 else f"coupler_curve_{i + 1}"] = seg
         s = np.linspace(0.0, 1.0, max(16, self.curve_samples // 2))
         arc = self.motion(X, (ctx.th[0, 0] + float(ctx.total[0]) * s)[None, :])
-        for i, seg in enumerate(segments(arc.point(self.tracked)[0], arc.assembled[0])):
+        for i, seg in enumerate(segments(tf(arc.point(self.tracked)[0]), arc.assembled[0])):
             curves["motion" if i == 0 else f"motion_{i + 1}"] = seg
         picks = {"first": 0, "middle": self.n_points // 2, "last": self.n_points - 1}
         poses = {nm: self._pose(ctx.motion, k, f"target {k + 1}", float(ctx.th[0, k]))
                  for nm, k in picks.items()}
+        if self.match != "points":
+            for pose in poses.values():
+                for j, (u, v) in list(pose.joints.items()):
+                    w = tf(complex(u, v))
+                    pose.joints[j] = (w.real, w.imag)
         signs = {v.name: float(np.asarray(self._ref(ctx.Xp, v.name)).reshape(-1)[0])
                  for v in self.program.variables if v.kind == "sign"}
         details: dict[str, Any] = {"path": {
@@ -268,6 +406,29 @@ class PathProblem(LinkageTask):
                                    else "clockwise") + " input rotation"
         details["choices"] = choices
         notes = []
+        if self.match != "points":
+            tc = self.targets - self.targets.mean()
+            norm = float(np.sum(np.abs(tc) ** 2))
+            metrics["shape_error"] = float(ev.f[0]) / norm if norm > 0 else math.inf
+            units["shape_error"] = ""
+            moved, why = self.design_in_target_frame(x, a, b)
+            details["match"] = {
+                "match": self.match,
+                "scale": abs(a), "rotation_deg": math.degrees(float(np.angle(a))),
+                "translation": [b.real, b.imag],
+                "input_offset_deg": math.degrees(float(np.angle(a))),
+                "design": moved,
+            }
+            upto = ("position, orientation and scale" if self.match == "shape"
+                    else "position and orientation")
+            notes.append(f"matched up to {upto}: the generated points and poses are shown moved "
+                         f"onto the targets (scale {abs(a):.6g}, rotation "
+                         f"{math.degrees(float(np.angle(a))):.4g}°)"
+                         + ("" if moved is not None else f"; {why}"))
+            if moved is not None:
+                notes.append("the linkage in the targets' frame: " + ", ".join(
+                    f"{k} = {v:.6g}" for k, v in moved.items()
+                    if self.program.variable(k).kind != "sign"))
         if self.dropped_last:
             notes.append(f"the last target repeats the first: the path is closed and the "
                          f"repeated row is dropped ({self.n_points} targets)")

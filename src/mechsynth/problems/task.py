@@ -149,6 +149,34 @@ def default_bounds(targets: ArrayLike) -> dict[str, tuple[float, float]]:
     }
 
 
+def frame_normalisation(linkage: Linkage, ground_length: float | None) -> dict[str, float]:
+    """Variables that fix a linkage's frame: where it stands, which way it points, its size.
+
+    A task whose objective does not change when the whole linkage moves and
+    turns (and, with ``ground_length``, scales) fixes them: the crank pivot's
+    coordinates at 0, and the direction of a ground pivot placed from the crank
+    pivot in polar form (the ground link of an input four-bar) at 0, its length
+    at ``ground_length`` (None: left free).  Variables the description fixes
+    are left out.
+    """
+    cp = linkage.input.placement
+    out: dict[str, float] = {}
+    pivot = linkage.joint(cp.pivot).placement if isinstance(cp, Crank) else None
+    if isinstance(pivot, Ground):
+        for ref in (pivot.x, pivot.y):
+            if isinstance(ref, str):
+                out[ref] = 0.0
+    for j in linkage.joints:
+        p = j.placement
+        if isinstance(p, GroundPolar) and isinstance(cp, Crank) and p.origin == cp.pivot:
+            if isinstance(p.angle, str):
+                out.setdefault(p.angle, 0.0)
+            if isinstance(p.length, str) and ground_length is not None:
+                out.setdefault(p.length, float(ground_length))
+            break
+    return {k: v for k, v in out.items() if not linkage.variable(k).fixed}
+
+
 def resolve_linkage(linkage: str | Path | Mapping[str, Any] | Linkage) -> Linkage:
     """A linkage from a shipped name, a description file, a description dict or itself.
 
