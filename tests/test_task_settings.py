@@ -196,3 +196,95 @@ def test_a_run_records_its_history_length_and_stays_small(tmp_path):
     d = r.to_dict()
     assert d["history_records"] > HISTORY_ROWS >= len(d["history"])
     assert len(json.dumps(d)) < 400_000
+
+
+# --------------------------------------------------------- tolerance bands
+def test_a_target_within_its_tolerance_costs_nothing():
+    x, q, pts = _curve(theta0=0.0)
+    shifted = pts.copy()
+    shifted[2] += [0.03, 0.0]  # target 3 moved off the curve by 0.03
+    kw = dict(closed=True, circuit="fixed", timing={"start": 0.3, "increments": list(np.diff(q))})
+    exact = PathProblem(shifted, **kw)
+    banded = PathProblem(shifted, tolerance=0.05, **kw)
+    tight = PathProblem(shifted, tolerance=[0.0] * 2 + [0.01] + [0.0] * 5, **kw)
+    xd = _vector(exact, x)
+    assert exact.evaluate(xd).f[0] == pytest.approx(0.03**2)
+    assert banded.evaluate(xd).f[0] == 0.0
+    assert tight.evaluate(xd).f[0] == pytest.approx(0.02**2)
+    ev, R = tight.evaluate_residuals(xd[None, :])
+    assert (R**2).sum() == pytest.approx(ev.f[0], rel=1e-12)
+    rep = tight.report(xd)
+    assert rep.metrics["points_met"] == 7.0
+    assert rep.details["tolerance"]["met"][2] is False
+    assert any("missed: 3" in n for n in rep.notes)
+    assert PathProblem(**tight.settings()).settings()["tolerance"] == tight.settings()["tolerance"]
+    for bad, needle in ((-0.1, "finite and >= 0"), ([0.1, 0.2], "2 tolerances for 8")):
+        with pytest.raises(ValueError, match=needle):
+            PathProblem(shifted, tolerance=bad, **kw)
+
+
+def _write(tmp_path, name: str, text: str):
+    p = tmp_path / name
+    p.write_text(text)
+    return p
+
+
+def test_tolerances_and_times_from_a_csv(tmp_path):
+    from mechsynth.problemfile import load_problem_file, parse_path_csv, path_problem
+
+    x, q, pts = _curve(theta0=0.0, n=8)
+    period = 1.6
+    t = (q - q[0]) / (2 * np.pi) * period  # constant crank speed, one cycle in 1.6 s
+    rows = "\n".join(f"{a:.15g},{b:.15g},{1000 * s:.15g},{0.002}"
+                     for (a, b), s in zip(pts, t, strict=True))
+    csv = _write(tmp_path, "gait.csv", "x,y,t_ms,tol\n" + rows + "\n")
+    _, extras = parse_path_csv(csv.read_text(), source="gait.csv")
+    np.testing.assert_allclose(extras["t"], t, atol=1e-12)
+    np.testing.assert_allclose(extras["tol"], 0.002)
+    prob = path_problem(str(csv), closed=True, circuit="fixed")
+    assert prob.timing_mode == "increments" and prob.timing.start is None
+    np.testing.assert_allclose(prob.timing.setting["increments"], np.diff(q), atol=1e-9)
+    assert prob.tolerance is not None and np.allclose(prob.tolerance, 0.002)
+    assert prob.variables[-1] == "theta2_start"
+    xd = np.r_[[float(x[PROG.columns.index(v)]) for v in prob.variables[:-1]], q[0]]
+    assert prob.evaluate(xd).f[0] <= 1e-20
+    # the problem file: timed by default, or mode = "timed" with a period
+    toml = """
+[problem]
+type = "path"
+[units]
+length = "m"
+angle = "deg"
+[targets]
+csv = "gait.csv"
+closed = true
+[constraints]
+circuit = 1
+"""
+    f = _write(tmp_path, "p.toml", toml)
+    spec = load_problem_file(f)
+    assert spec.problem.timing_mode == "increments" and spec.problem.tolerance is not None
+    f2 = _write(tmp_path, "p2.toml", toml + '[timing]\nmode = "timed"\nperiod = 3.2\n')
+    inc = load_problem_file(f2).problem.timing.setting["increments"]
+    np.testing.assert_allclose(inc, np.diff(q) / 2, atol=1e-9)
+    f3 = _write(tmp_path, "p3.toml", toml + '[timing]\nmode = "free"\n')
+    with pytest.raises(UserError, match="t column times the targets"):
+        load_problem_file(f3)
+    f4 = _write(tmp_path, "p4.toml", toml + '[timing]\nmode = "timed"\nperiod = 0.5\n')
+    with pytest.raises(UserError, match="more than one crank turn"):
+        load_problem_file(f4)
+
+
+def test_bad_timed_samples_name_their_line(tmp_path):
+    from mechsynth.problemfile import parse_path_csv
+
+    with pytest.raises(UserError, match=r"line 4: the sample's time repeats the time of line 3"):
+        parse_path_csv("x,y,t\n0,0,0\n1,0,0.1\n2,1,0.1\n3,0,0.3\n", source="g.csv")
+    with pytest.raises(UserError, match=r"line 3: the sample's time comes before"):
+        parse_path_csv("x,y,t\n0,0,0.2\n1,0,0.1\n2,1,0.3\n", source="g.csv")
+    with pytest.raises(UserError, match=r"line 3: missing t value"):
+        parse_path_csv("x,y,t\n0,0,0\n1,0,\n2,1,0.3\n", source="g.csv")
+    with pytest.raises(UserError, match=r"line 2: a negative tolerance"):
+        parse_path_csv("x,y,tol\n0,0,-1\n1,0,0\n2,1,0\n", source="g.csv")
+    with pytest.raises(UserError, match="column 't' has the unit 'mm'"):
+        parse_path_csv("x,y,t_mm\n0,0,0\n1,0,1\n2,1,2\n", source="g.csv")

@@ -539,13 +539,17 @@ def check_points(ctx: _Ctx, pts: NDArray[np.float64], path: Sequence[str], min_p
 
 # ================================================================= CSV
 _UNIT_RX = re.compile(
-    r"^\s*(?P<name>[A-Za-z]+)\s*(?:[_ ]\s*(?P<u1>mm|m|deg|rad)|\[\s*(?P<u2>mm|m|deg|rad)\s*\]|"
-    r"\(\s*(?P<u3>mm|m|deg|rad)\s*\))?\s*$",
+    r"^\s*(?P<name>[A-Za-z]+)\s*(?:[_ ]\s*(?P<u1>mm|ms|m|s|deg|rad)|"
+    r"\[\s*(?P<u2>mm|ms|m|s|deg|rad)\s*\]|\(\s*(?P<u3>mm|ms|m|s|deg|rad)\s*\))?\s*$",
     re.IGNORECASE,
 )
 #: the unit kind of a CSV column, by its name.
 _COLUMN_KINDS = {"x": "length", "y": "length", "angle": "angle", "input": "angle",
-                 "output": "angle"}
+                 "output": "angle", "tol": "length", "t": "time"}
+#: time unit -> seconds per unit (a timed trajectory's ``t`` column).
+TIME_UNITS: dict[str, float] = {"s": 1.0, "ms": 1e-3}
+#: the units each kind of column may name.
+_KIND_UNITS = {"length": LENGTH_UNITS, "angle": ANGLE_UNITS, "time": TIME_UNITS}
 
 
 def _header_col(cell: str) -> tuple[str, str | None] | None:
@@ -578,13 +582,16 @@ def parse_columns_csv(
 def _parse_columns(
     text: str, names: Sequence[str], *, units: Mapping[str, str], source: str = "<csv>",
     min_points: int = 1, max_abs: Mapping[str, float] | None = None,
-) -> tuple[NDArray[np.float64], list[int]]:
-    """Parse CSV text of named numeric columns into an array ``(N, len(names))``.
+    optional: Sequence[str] = (),
+) -> tuple[NDArray[np.float64], list[int], list[str]]:
+    """Parse CSV text of named numeric columns into an array ``(N, len(names) + p)``.
 
     Either exactly ``len(names)`` numeric columns without a header, or a header
     naming each of ``names`` once (other columns ignored), optionally with a
-    unit (``x_mm``, ``angle [deg]``, ``input (rad)``) that is converted to the
-    column's unit in ``units`` (lengths "m"/"mm", angles "deg"/"rad").  At most
+    unit (``x_mm``, ``angle [deg]``, ``input (rad)``, ``t_ms``) that is
+    converted to the column's unit in ``units`` (lengths "m"/"mm", angles
+    "deg"/"rad", times "s"/"ms").  Columns of ``optional`` that the header names
+    follow, in that order (their names are the third value returned).  At most
     :data:`MAX_TARGETS` rows; every value finite and within ``max_abs``.
 
     Raises
@@ -630,6 +637,7 @@ def _parse_columns(
     numeric = [_parse_float(c) for c in head]
     idx = list(range(k))
     src_units: list[str | None] = [None] * k
+    present: list[str] = []
     rows = body
     has_header = not all(v is not None for v in numeric)
     header_eg = ",".join(names)
@@ -644,13 +652,18 @@ def _parse_columns(
             raise fail(first_no, f"the header does not name one {' and one '.join(names)} "
                        "column", first, f"a header such as '{header_eg}' (units like "
                        f"'{names[0]}_mm' or 'angle_deg'), or no header")
+        present = [o for o in optional if o not in names and found.count(o) == 1]
+        names = [*names, *present]
+        k = len(names)
+        src_units = [None] * k
         idx = [found.index(n) for n in names]
         for j, n in enumerate(names):
             u = cols[idx[j]][1]  # type: ignore[index]
             kind = _COLUMN_KINDS.get(n, "length")
-            if u is not None and (u in LENGTH_UNITS) != (kind == "length"):
+            if u is not None and u not in _KIND_UNITS[kind]:
                 raise fail(first_no, f"column {n!r} has the unit {u!r}", first,
-                           "mm or m for x and y, deg or rad for angles")
+                           "mm or m for lengths (x, y, tol), deg or rad for angles, s or ms "
+                           "for times (t)")
             src_units[j] = u
         kinds = {_COLUMN_KINDS.get(n, "length") for n in names}
         for kind in kinds:
@@ -691,14 +704,14 @@ def _parse_columns(
         u = src_units[j]
         want = units.get(col)
         if u is not None and want is not None and u != want:
-            table = LENGTH_UNITS if u in LENGTH_UNITS else ANGLE_UNITS
+            table = _KIND_UNITS[_COLUMN_KINDS.get(col, "length")]
             out[:, j] *= table[u] / table[want]
     if out.shape[0] < min_points:
         raise UserError(
             f"{source}: too few target points: the problem needs at least {min_points}; "
             f"found {out.shape[0]}; allowed: >= {min_points} rows"
         )
-    return out, [no for no, _ in rows]
+    return out, [no for no, _ in rows], present
 
 
 def parse_targets_csv(
@@ -714,8 +727,8 @@ def parse_targets_csv(
     """
     if unit not in LENGTH_UNITS:
         raise UserError(f"{source}: unknown length unit {unit!r}; allowed: mm, m")
-    pts, line_nos = _parse_columns(text, ("x", "y"), units={"x": unit, "y": unit},
-                                   source=source, min_points=min_points)
+    pts, line_nos, _ = _parse_columns(text, ("x", "y"), units={"x": unit, "y": unit},
+                                      source=source, min_points=min_points)
     k = _first_duplicate(pts)
     if k is not None:
         raise UserError(
@@ -725,6 +738,82 @@ def parse_targets_csv(
             "consecutive points"
         )
     return pts
+
+
+def parse_path_csv(
+    text: str, *, unit: str = "m", source: str = "<csv>", min_points: int = 1
+) -> tuple[NDArray[np.float64], dict[str, NDArray[np.float64]]]:
+    """Target points ``(N, 2)`` in ``unit`` and the optional columns a header names.
+
+    ``tol`` (a length, in the file's length unit or its own: ``tol_mm``): each
+    point's tolerance radius, >= 0.  ``t`` (seconds, or ``t_ms``): the time of
+    each point of a timed trajectory, strictly increasing (a repeated time is a
+    duplicate sample).  The points are checked as :func:`parse_targets_csv` does.
+
+    Raises
+    ------
+    UserError
+        On any invalid value, with the CSV line.
+    """
+    if unit not in LENGTH_UNITS:
+        raise UserError(f"{source}: unknown length unit {unit!r}; allowed: mm, m")
+    arr, line_nos, present = _parse_columns(
+        text, ("x", "y"), units={"x": unit, "y": unit, "tol": unit, "t": "s"},
+        source=source, min_points=min_points, optional=("tol", "t"))
+    pts = arr[:, :2].copy()
+    extras = {name: arr[:, 2 + j].copy() for j, name in enumerate(present)}
+    if "tol" in extras:
+        bad = np.flatnonzero(extras["tol"] < 0.0)
+        if bad.size:
+            i = int(bad[0])
+            v = float(extras["tol"][i])
+            raise UserError(f"{source} line {line_nos[i]}: a negative tolerance; found "
+                            f"{excerpt(f'{v:g}')}; allowed: tol >= 0")
+    if "t" in extras:
+        dt = np.diff(extras["t"])
+        if np.any(dt <= 0.0):
+            i = int(np.argmax(dt <= 0.0)) + 1
+            what = ("repeats the time of" if dt[i - 1] == 0.0 else "comes before the time of")
+            v = float(extras["t"][i])
+            raise UserError(f"{source} line {line_nos[i]}: the sample's time {what} line "
+                            f"{line_nos[i - 1]} (a duplicate or reordered sample); found "
+                            f"{excerpt(f'{v:g}')}; allowed: strictly increasing t")
+    k = _first_duplicate(pts)
+    if k is not None and "t" not in extras:
+        raise UserError(
+            f"{source} line {line_nos[k + 1]}: the point repeats the one on line "
+            f"{line_nos[k]} (consecutive duplicates); found "
+            f"{excerpt(f'{pts[k + 1, 0]:g},{pts[k + 1, 1]:g}')}; allowed: distinct "
+            "consecutive points"
+        )
+    return pts, extras
+
+
+def timed_timing(t: NDArray[np.float64], *, closed: bool, repeated: bool,
+                 period: float | None = None) -> tuple[dict[str, Any], float]:
+    """The prescribed timing of a timed trajectory at constant crank speed, and its period.
+
+    The crank turns ``2π (t_k − t_1) / period`` from the first sample; the start
+    angle is a design variable.  ``period`` defaults to the trajectory's own:
+    ``t_N − t_1`` when the last sample repeats the first (``repeated``), else
+    ``t_N − t_1`` plus the median sample step (the samples cover one cycle).
+
+    Raises
+    ------
+    UserError
+        On a period shorter than the samples span (more than one turn).
+    """
+    span = float(t[-1] - t[0])
+    if period is None:
+        period = span if repeated else span + float(np.median(np.diff(t)))
+    if not (math.isfinite(period) and period > 0.0):
+        raise UserError(f"timed trajectory: the period must be a positive number, got {period}")
+    if span > period * (1 + 1e-12) or (closed and not repeated and span >= period):
+        raise UserError(f"timed trajectory: the samples span {span:g} s, more than one crank "
+                        f"turn of the period {period:g} s; allowed: a period >= the span"
+                        + ("" if repeated else " plus one step for a closed cycle"))
+    inc = (2.0 * math.pi * np.diff(t) / period).tolist()
+    return {"start": None, "increments": inc}, float(period)
 
 
 def read_targets_csv(
@@ -1114,7 +1203,10 @@ def _targets_section(
             raise ctx.fail(("targets", "csv"), "empty or invalid file name", name, "a CSV path")
         p = contained_path(ctx, ("targets", "csv"), name, base, "CSV file")
         if tuple(columns) == ("x", "y"):
-            pts = read_targets_csv(p, unit=lunit, min_points=min_points)
+            pts, extras = parse_path_csv(_read_text(p, "CSV file"), unit=lunit, source=str(p),
+                                         min_points=min_points)
+            if extras:
+                tg = {**tg, "_csv": extras}
         else:
             units = {c: (aunit if _COLUMN_KINDS.get(c) == "angle" else lunit) for c in columns}
             pts = parse_columns_csv(_read_text(p, "CSV file"), columns, units=units,
@@ -1122,6 +1214,18 @@ def _targets_section(
     for j in angles:
         pts[:, j] *= ANGLE_UNITS[aunit]
     return pts, tg
+
+
+def _timed(ctx: _Ctx, t: NDArray[np.float64], pts: NDArray[np.float64],
+           settings: Mapping[str, Any], period: float | None) -> tuple[dict[str, Any], float]:
+    """The timing of a timed trajectory (:func:`timed_timing`), errors as the file's."""
+    size = float(np.ptp(pts[:, 0]) + np.ptp(pts[:, 1]))
+    repeated = bool(np.all(np.abs(pts[-1] - pts[0]) <= 1e-9 * size))
+    try:
+        return timed_timing(t, closed=repeated or settings.get("closed") is True,
+                            repeated=repeated, period=period)
+    except UserError as e:
+        raise UserError(f"{ctx.source}: [timing]: {e}") from None
 
 
 def _linkage_section(ctx: _Ctx, v: Any, base: Path) -> dict[str, Any]:
@@ -1252,21 +1356,51 @@ def _path_settings(
     if "targets" in settings:  # from [function]
         pts, tg = settings["targets"], {}
     else:
-        pts, tg = _targets_section(ctx, data, lunit, base, min_pts,
-                                   ("closed",) if ptype != "function" else (), cols, aunit)
+        keys = {"path": ("closed", "tolerance"), "function": ()}.get(ptype, ("closed",))
+        pts, tg = _targets_section(ctx, data, lunit, base, min_pts, keys, cols, aunit)
     settings["targets"] = pts
     n_rows = pts.shape[0]
     if "closed" in tg:
         c = _choice(ctx, tg["closed"], ("targets", "closed"), ("auto", True, False))
         settings["closed"] = None if c == "auto" else c
+    extras = tg.get("_csv", {})
+    if extras and ptype != "path":
+        raise ctx.fail(("targets", "csv"), f"the CSV's {'/'.join(extras)} column(s) apply to "
+                       "path problems", list(extras), "x, y columns", show_found=False)
+    if "tolerance" in tg:
+        if "tol" in extras:
+            raise ctx.fail(("targets", "tolerance"), "the CSV has a tol column too", None,
+                           "one of them", show_found=False)
+        tv = tg["tolerance"]
+        tl = [tv] if _is_num(tv) else tv
+        vals = _numbers(ctx, tl, ("targets", "tolerance"), what="tolerances")
+        if len(vals) not in (1, n_rows) or any(not (v >= 0.0) for v in vals):
+            raise ctx.fail(("targets", "tolerance"), "not one radius >= 0 or one per target",
+                           tv, f"a number >= 0, or {n_rows} of them ({lunit})")
+        settings["tolerance"] = vals
+    elif "tol" in extras:
+        settings["tolerance"] = extras["tol"].tolist()
 
     # ------------------------------------------------------------- timing
     if "timing" in data:
         tm = _table(ctx, data["timing"], ("timing",))
-        mode = _choice(
-            ctx, tm.get("mode", "free"), ("timing", "mode"), ("free", "absolute", "increments")
-        )
-        if mode == "free":
+        modes = ("free", "absolute", "increments", "timed") if ptype == "path" else (
+            "free", "absolute", "increments")
+        mode = _choice(ctx, tm.get("mode", "free"), ("timing", "mode"), modes)
+        if "t" in extras and mode != "timed":
+            raise ctx.fail(("timing", "mode"), "the CSV's t column times the targets", mode,
+                           '"timed" (with an optional period), or a CSV without t')
+        if mode == "timed":
+            _keys(ctx, tm, ("timing",), ("mode", "period"))
+            if "t" not in extras:
+                raise ctx.fail(("timing", "mode"), "a timed trajectory needs a CSV with a t "
+                               "column (the time of each point)", mode, "a [targets] csv with "
+                               "x, y, t columns", show_found=False)
+            period = None
+            if "period" in tm:
+                period = _number(ctx, tm["period"], ("timing", "period"), "a time in seconds")
+            settings["timing"], _ = _timed(ctx, extras["t"], pts, settings, period)
+        elif mode == "free":
             _keys(ctx, tm, ("timing",), ("mode", "variables"))
             if "variables" in tm:
                 settings["crank_variables"] = _choice(
@@ -1323,6 +1457,9 @@ def _path_settings(
                           ("absolute", "ground"))
             if rel == "ground":
                 settings["timing"]["relative_to"] = "ground"
+
+    elif "t" in extras:
+        settings["timing"], _ = _timed(ctx, extras["t"], pts, settings, None)
 
     # -------------------------------------------------------- constraints
     circuit: Any = "free"
@@ -1511,16 +1648,27 @@ def path_problem(
 
     if unit not in LENGTH_UNITS:
         raise UserError(f"unknown length unit {unit!r}; allowed: mm, m")
+    extras: dict[str, NDArray[np.float64]] = {}
     if isinstance(targets, str | Path):
-        pts = read_targets_csv(targets, unit=unit, min_points=PathProblem.min_targets)
+        pts, extras = parse_path_csv(_read_text(Path(targets), "CSV file"), unit=unit,
+                                     source=str(targets), min_points=PathProblem.min_targets)
         where = str(targets)
     else:
         pts = np.asarray(targets, dtype=float)
         where = "targets"
-    if isinstance(timing, str) or timing is None:
+    if "t" in extras:
+        if timing is not None:
+            raise UserError(f"{where}: its t column times the targets; --timing cannot be "
+                            "given too (drop one of them)")
+        repeated = bool(np.all(np.abs(pts[-1] - pts[0]) <= 1e-9 * np.ptp(pts, axis=0).sum()))
+        tim, _ = timed_timing(extras["t"], closed=repeated or bool(settings.get("closed")),
+                              repeated=repeated)
+    elif isinstance(timing, str) or timing is None:
         tim = parse_timing(timing, angle_unit=angle_unit, n_rows=len(pts))
     else:
         tim = dict(timing)
+    if "tol" in extras:
+        settings = {**settings, "tolerance": extras["tol"].tolist()}
     try:
         return PathProblem(pts, timing=tim, length_unit=unit, **settings)
     except _CAUGHT as e:

@@ -19,6 +19,12 @@ Objective
 ``J = Σ_k |P(θ_k) − T_k|²`` (length unit²).  Metrics: RMS distance (the
 headline), mean and max distance.
 
+Tolerance bands
+---------------
+With ``tolerance`` (one radius, or one per target row) a target counts as met
+anywhere within its radius: ``J = Σ_k max(0, |e_k| − tol_k)²`` with ``e_k`` the
+error above; the report says which targets are met (``points_met``).
+
 Shape matching
 --------------
 With ``match = "shape"`` the targets are matched up to position, orientation
@@ -115,6 +121,9 @@ class PathProblem(LinkageTask):
         ``"dtheta2"`` (increments, minimum >= 0).
     match : {"points", "shape", "shape+scale"}
         What the targets are matched up to (module docstring).
+    tolerance : float or sequence of float, optional
+        A tolerance radius (length unit) for every target, or one per target
+        row (module docstring, "Tolerance bands").
     length_unit : {"m", "mm"}
     close_tol : float
     curve_samples : int
@@ -147,6 +156,7 @@ class PathProblem(LinkageTask):
         curve_samples: int = 360,
         motion_samples: int = 48,
         match: str = "points",
+        tolerance: float | ArrayLike | None = None,
     ) -> None:
         if match not in MATCHES:
             raise ValueError(f"path: match must be one of {', '.join(MATCHES)}, got {match!r}")
@@ -190,6 +200,18 @@ class PathProblem(LinkageTask):
             raise ValueError(f"path: a closed path needs at least {self.min_targets} distinct "
                              f"points, got {self.targets.size}")
         self.n_points = int(self.targets.size)
+        self.tolerance: NDArray[np.float64] | None = None
+        if tolerance is not None:
+            tol = np.asarray(tolerance, dtype=float).reshape(-1)
+            if tol.size == 1:
+                tol = np.full(rows.size, float(tol[0]))
+            if tol.size != rows.size:
+                raise ValueError(f"path: {tol.size} tolerances for {rows.size} target rows "
+                                 "(one, or one per row)")
+            if not np.all(np.isfinite(tol)) or np.any(tol < 0.0):
+                raise ValueError("path: tolerances must be finite and >= 0")
+            self._tol_rows = tol
+            self.tolerance = tol[:-1] if self.dropped_last else tol
         fixed = None
         if match != "points":
             base = resolve_linkage(linkage)
@@ -211,6 +233,7 @@ class PathProblem(LinkageTask):
             **self.task_settings(),
             "close_tol": self.close_tol,
             **({"match": self.match} if self.match != "points" else {}),
+            **({"tolerance": self._tol_rows.tolist()} if self.tolerance is not None else {}),
         }
 
     def alignment(self, P: NDArray[np.complex128]) -> tuple[NDArray, NDArray]:
@@ -301,6 +324,10 @@ class PathProblem(LinkageTask):
             a, b = self.alignment(P)
             P = a * P + b
         err = P - self.targets[None, :]
+        if self.tolerance is not None:  # the error beyond each target's tolerance radius
+            with np.errstate(invalid="ignore", divide="ignore"):
+                d = np.abs(err)
+                err = err * np.where(d > self.tolerance, 1.0 - self.tolerance / d, 0.0)
         return np.stack([err.real, err.imag], axis=2)
 
     # ------------------------------------------------------------ reports
@@ -406,6 +433,15 @@ class PathProblem(LinkageTask):
                                    else "clockwise") + " input rotation"
         details["choices"] = choices
         notes = []
+        if self.tolerance is not None:
+            met = [bool(np.isfinite(v) and v <= t * (1 + 1e-12) + 1e-15)
+                   for v, t in zip(d, self.tolerance, strict=True)]
+            metrics["points_met"] = float(sum(met))
+            units["points_met"] = ""
+            details["tolerance"] = {"tolerance": self.tolerance.tolist(), "met": met}
+            missed = [str(k + 1) for k, ok in enumerate(met) if not ok]
+            notes.append(f"{sum(met)} of {self.n_points} targets within their tolerance"
+                         + (f"; missed: {', '.join(missed)}" if missed else ""))
         if self.match != "points":
             tc = self.targets - self.targets.mean()
             norm = float(np.sum(np.abs(tc) ** 2))
