@@ -61,6 +61,7 @@ from __future__ import annotations
 import argparse
 import datetime
 import importlib.util
+import json
 import math
 import os
 import platform
@@ -127,10 +128,15 @@ EXTRAS: dict[str, dict[str, Any]] = {
 
 
 # -------------------------------------------------------------------- runs
+#: algorithm settings of ``--set KEY=VALUE`` (not the default optimiser any more)
+_EXTRA: dict[str, Any] = {}
+
+
 def _algorithm(problem_name: str, dim: int, max_evals: int | None) -> Any:
     settings = algorithm_defaults(problem_name, "lshade", dim)
     if max_evals is not None:
         settings["max_evaluations"] = int(max_evals)
+    settings.update(_EXTRA)
     return get_algorithm("lshade", **settings), settings
 
 
@@ -165,12 +171,15 @@ def run_extra(key: str, seed: int, max_evals: int | None) -> dict[str, Any]:
 
 
 def _task(kind: str, key: str, entry: dict[str, Any] | None, seed: int,
-          max_evals: int | None, single_thread: bool) -> dict[str, Any]:
+          max_evals: int | None, single_thread: bool,
+          extra: dict[str, Any] | None = None) -> dict[str, Any]:
     """A worker's job (top level: picklable); an error becomes a row, not a crash."""
     if single_thread:
         from threadpoolctl import threadpool_limits
 
         threadpool_limits(1)
+    _EXTRA.clear()
+    _EXTRA.update(extra or {})
     try:
         if kind == "path":
             assert entry is not None
@@ -249,6 +258,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--max-evals", type=int, default=None,
                     help="every run's budget in evaluations (e.g. a cut for a quick look)")
     ap.add_argument("--jobs", type=int, default=1, help="runs side by side (processes)")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=JSON",
+                    help="an lshade setting for every run, e.g. restarts=4 (repeatable; not "
+                         "the default optimiser any more: goals not assessed)")
     ap.add_argument("--json", type=Path, help="write every per-seed figure to this file")
     ap.add_argument("--update-best", action="store_true",
                     help="lower best_known in problems.json when a run beats it")
@@ -257,6 +269,15 @@ def main(argv: list[str] | None = None) -> int:
     a = ap.parse_args(argv[1:])
     if a.seeds < 1 or a.jobs < 1 or (a.max_evals is not None and a.max_evals < 1):
         ap.error("--seeds, --jobs and --max-evals must be >= 1")
+    extra: dict[str, Any] = {}
+    for item in a.set:
+        k, sep, v = item.partition("=")
+        if not sep or not k.strip():
+            ap.error(f"--set {item!r}: expected KEY=VALUE")
+        try:
+            extra[k.strip()] = json.loads(v)
+        except json.JSONDecodeError:
+            extra[k.strip()] = v
 
     entries = [] if a.no_paths else make_paths.load_problems(a.file)
     only = _names(a.only)
@@ -280,6 +301,8 @@ def main(argv: list[str] | None = None) -> int:
     print(f"  command: {head['command']}")
     budget = ("default budget (50,000 evaluations per variable)" if a.max_evals is None
               else f"--max-evals {a.max_evals} (not the default budget: goals not assessed)")
+    if extra:
+        budget += f"; lshade settings {extra} (not the default optimiser: goals not assessed)"
     print(f"  seeds 0..{a.seeds - 1}, {budget}, jobs {a.jobs}; problems {a.file}")
     print(f"  success: feasible and objective <= {ZERO_TOL:g}·scale² or <= "
           f"(1 + {REL_TOL:g})·best_known; seed problems: their threshold", flush=True)
@@ -299,10 +322,10 @@ def main(argv: list[str] | None = None) -> int:
     t_start = time.perf_counter()
     if a.jobs == 1:
         for kind, key, entry, seed in tasks:
-            note(_task(kind, key, entry, seed, a.max_evals, False))
+            note(_task(kind, key, entry, seed, a.max_evals, False, extra))
     else:
         with ProcessPoolExecutor(max_workers=a.jobs) as pool:
-            futs = [pool.submit(_task, kind, key, entry, seed, a.max_evals, True)
+            futs = [pool.submit(_task, kind, key, entry, seed, a.max_evals, True, extra)
                     for kind, key, entry, seed in tasks]
             for fut in as_completed(futs):
                 note(fut.result())
@@ -407,7 +430,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {r['problem']} seed {r['seed']}: {r['error']}")
 
     # ---- goals
-    cut = "" if a.max_evals is None else "  [--max-evals: not the default budget, not assessed]"
+    cut = "" if a.max_evals is None and not extra else (
+        "  [--max-evals/--set: not the default optimiser, not assessed]")
     failing = [s["problem"] for s in summary if s["assessed"] and s["successes"] < need]
     unknown = [s["problem"] for s in summary if not s["assessed"]]
     verdict = "MET" if not failing and not unknown and summary else "NOT MET"
