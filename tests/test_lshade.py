@@ -448,3 +448,26 @@ def test_a_budget_too_small_for_the_sectors_is_not_stratified() -> None:
     b = LShade(max_evaluations=5000).minimize(TwoWells(None), seed=2)
     assert a.extra["stratified_runs"] == 0 and "not stratified" in a.extra["stratify_note"]
     assert np.array_equal(a.x, b.x) and a.nfev == b.nfev
+
+
+def test_polish_runs_polishes_the_bests_of_several_runs() -> None:
+    """polish_runs > 1: the polish starts from every run's best (distinct, best first),
+    shares its budget, keeps the best; its evaluations are counted."""
+    from mechsynth.kinematics.library import load_linkage
+    from mechsynth.problems.path import PathProblem
+
+    prog = load_linkage("fourbar").compile()
+    q = np.linspace(0.0, 2 * np.pi, 10, endpoint=False)
+    z = prog(prog.default_design()[None, :], q).point("P")[0]
+    prob = PathProblem(np.c_[z.real, z.imag], closed=True,
+                       timing={"start": 0.0, "increments": list(np.diff(q))})
+    one = LShade(max_evaluations=20_000, restarts=3).minimize(prob, seed=4)
+    many = LShade(max_evaluations=20_000, restarts=3, polish_runs=4).minimize(prob, seed=4)
+    starts = many.extra["polish"]["starts"]
+    assert 2 <= len(starts) <= 4
+    assert starts[0]["f_start"] <= min(s["f_start"] for s in starts)
+    assert many.nfev <= 20_000 and many.extra["settings"]["polish_runs"] == 4
+    assert many.f <= min(s["f"] for s in starts) + 1e-300
+    assert "starts" not in one.extra["polish"]
+    with pytest.raises(ValueError, match="polish_runs"):
+        LShade(polish_runs=0)

@@ -411,6 +411,12 @@ class LShade(Algorithm):
         Central (instead of forward) finite differences in the polish: twice the
         evaluations per gradient, but exact zero-residual optima (f ≤ 1e-10)
         are reached where forward differences stall near 1e-9.
+    polish_runs : int
+        Polish the best point and the bests of up to ``polish_runs − 1`` other
+        runs (restarts, sectors), distinct, best first, sharing the polish
+        budget equally; the best result is kept.  With a least-squares polish
+        (a problem offering residuals) a run ending near a zero-residual basin
+        is finished off even when another run's best looked better.
     termination : Termination or mapping, optional
         Alternative way to give the stops; combined with the keyword ones as
         "whichever comes first".
@@ -444,6 +450,7 @@ class LShade(Algorithm):
         polish_gradients: int = 200,
         polish_method: Literal["SLSQP", "trust-constr"] = "SLSQP",
         polish_central: bool = True,
+        polish_runs: int = 1,
         termination: Termination | Mapping[str, Any] | None = None,
     ) -> None:
         if isinstance(rule, Rule):
@@ -526,6 +533,8 @@ class LShade(Algorithm):
         self.polish_gradients = int(polish_gradients)
         self.polish_method = polish_method
         self.polish_central = bool(polish_central)
+        _check_int("polish_runs", polish_runs, 1)
+        self.polish_runs = int(polish_runs)
 
     # ---------------------------------------------------------------- settings
     def settings(self) -> dict[str, Any]:
@@ -559,6 +568,7 @@ class LShade(Algorithm):
             "polish_gradients": self.polish_gradients,
             "polish_method": self.polish_method,
             "polish_central": self.polish_central,
+            "polish_runs": self.polish_runs,
         }
 
     def _new_rule(self) -> Rule:
@@ -761,26 +771,44 @@ class LShade(Algorithm):
         if self.polish and not stopped_by_user:
             p_evals = None if total is None else total - tracker.nfev
             p_time = None if self.max_time is None else self.max_time - tracker.elapsed()
-            if (p_evals is None or p_evals > dim + 1) and (p_time is None or p_time > 0):
+            # the starts: the best point, then the best of other runs (distinct, best first)
+            starts = [(x_best, ev_best)]
+            if self.polish_runs > 1:
+                for cx, cev in self._refine_seeds_pairs(judge, run_bests):
+                    if len(starts) >= self.polish_runs:
+                        break
+                    if not any(np.array_equal(cx, sx) for sx, _ in starts):
+                        starts.append((cx, cev))
+            results = []
+            for k, (sx, sev) in enumerate(starts):
+                left = None if p_evals is None else p_evals - sum(r.nfev for r in results)
+                share = None if left is None else left // (len(starts) - k)
+                if (share is not None and share <= dim + 1) or (p_time is not None
+                                                                and p_time <= 0):
+                    continue
                 pres: PolishResult = polish(
                     problem,
-                    x_best,
-                    max_evaluations=p_evals,
+                    sx,
+                    max_evaluations=share,
                     method=self.polish_method,
                     central=self.polish_central,
                     rule=judge,
-                    max_time=p_time,
-                    start=ev_best,
+                    max_time=None if p_time is None else p_time / len(starts),
+                    start=sev,
                     should_stop=tracker.poll if callback is not None else None,
                 )
                 tracker.nfev += pres.nfev
-                polish_info = pres.summary()
-                if pres.improved:
+                results.append(pres)
+                if _beats(judge, pres.evaluation, ev_best):
                     x_best, ev_best = pres.x.copy(), pres.evaluation
                     if bool(ev_best.feasible[0]):
                         tracker.best_feasible = min(tracker.best_feasible, float(ev_best.f[0]))
-            else:
+            if not results:
                 polish_info = {"skipped": "no budget left"}
+            else:
+                polish_info = results[0].summary()
+                if len(results) > 1:
+                    polish_info["starts"] = [r.summary() for r in results]
 
         X, ev = last_pop
         return OptimizeResult(
@@ -820,6 +848,14 @@ class LShade(Algorithm):
         X = X[judge.order(ev)]
         _, first = np.unique(X, axis=0, return_index=True)
         return X[np.sort(first)]
+
+    @staticmethod
+    def _refine_seeds_pairs(
+        judge: Rule, run_bests: list[tuple[NDArray[np.float64], Evaluation]]
+    ) -> list[tuple[NDArray[np.float64], Evaluation]]:
+        """The runs' bests with their evaluations, best first by ``judge``."""
+        ev = Evaluation.concat([e for _, e in run_bests])
+        return [(run_bests[i][0], run_bests[i][1]) for i in judge.order(ev)]
 
     def _budget_for_another(
         self,
