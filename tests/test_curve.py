@@ -129,3 +129,101 @@ def test_curve_problem_file_and_command_line(tmp_path, capsys, monkeypatch):
     assert "shape_error" in data["metrics"] and "match" in data["report"]
     rc = main(["run", "path", "--targets", "c.csv", "--samples", "10"])
     assert rc == 2 and "apply to the 'motion', 'function' and 'curve'" in capsys.readouterr().err
+
+
+# ------------------------------------------------------------------ SVG targets
+_SVG = """<svg xmlns="http://www.w3.org/2000/svg" width="200mm" height="100mm"
+     viewBox="0 0 100 50">
+  <circle id="dot" cx="5" cy="5" r="2"/>
+  <g transform="translate(10,5)">
+    <path id="{pid}" d="M 0 0 L 80 0 L 80 30 {end}"/>
+  </g>
+  <ellipse id="oval" cx="50" cy="25" rx="20" ry="10"/>
+</svg>"""
+
+
+def _svg(tmp_path, pid: str = "route", end: str = "Z"):
+    p = tmp_path / "drawing.svg"
+    p.write_text(_SVG.format(pid=pid, end=end))
+    return p
+
+
+def test_svg_path_sampled_by_arc_length_in_the_drawings_units(tmp_path):
+    from mechsynth.svgtargets import read_svg_targets
+
+    f = _svg(tmp_path)
+    pts, closed = read_svg_targets(f, n=12, unit="mm")
+    assert closed and pts.shape == (12, 2)
+    # 2 mm per user unit (200 mm over a 100-unit viewBox), y flipped: (10, 5) -> (20, -10)
+    np.testing.assert_allclose(pts[0], [20.0, -10.0], atol=1e-9)
+    dense, _ = read_svg_targets(f, n=400, unit="mm")
+    z = dense[:, 0] + 1j * dense[:, 1]
+    steps = np.abs(np.diff(np.r_[z, z[:1]]))
+    perimeter = 2 * (80 + 30 + math.hypot(80, 30))
+    np.testing.assert_allclose(steps.sum(), perimeter, rtol=2e-3)  # chords cut the corners
+    assert np.ptp(steps[steps > 0.9 * steps.max()]) <= 1e-6 * perimeter  # evenly spaced
+    assert np.ptp(pts[:, 0]) == pytest.approx(160.0, abs=1e-6)
+    m, _ = read_svg_targets(f, n=12, unit="m")
+    np.testing.assert_allclose(m, pts / 1000.0)
+    oval, oc = read_svg_targets(f, n=40, unit="mm", element_id="oval")
+    assert oc and np.ptp(oval[:, 0]) == pytest.approx(80.0, rel=1e-3)
+    opened, oc2 = read_svg_targets(_svg(tmp_path, end=""), n=5, unit="mm")
+    assert not oc2
+    np.testing.assert_allclose(opened[-1], [180.0, -70.0], atol=1e-9)
+
+
+def test_bad_drawings_give_one_message(tmp_path):
+    from mechsynth.svgtargets import read_svg_targets
+
+    f = _svg(tmp_path)
+    with pytest.raises(UserError, match="no shape with id 'nope'; allowed: dot, route, oval"):
+        read_svg_targets(f, n=10, element_id="nope")
+    g = tmp_path / "g.svg"
+    g.write_text('<svg xmlns="http://www.w3.org/2000/svg"><circle r="3"/></svg>')
+    with pytest.raises(UserError, match="has no <path>"):
+        read_svg_targets(g, n=10)
+    h = tmp_path / "h.svg"
+    h.write_text("<svg><path d='M 0 0 L 1")
+    with pytest.raises(UserError, match="not a readable SVG drawing|draws nothing|no <path>"):
+        read_svg_targets(h, n=10)
+    with pytest.raises(UserError, match="integer in \\[3, 1000\\]"):
+        read_svg_targets(f, n=2)
+    two = tmp_path / "two.svg"
+    two.write_text('<svg xmlns="http://www.w3.org/2000/svg"><path d="M 0 0 L 5 0 M 9 9 L 9 1"/>'
+                   "</svg>")
+    with pytest.raises(UserError, match="2 separate pieces"):
+        read_svg_targets(two, n=10)
+
+
+def test_svg_targets_in_a_problem_file_and_on_the_command_line(tmp_path, capsys, monkeypatch):
+    _svg(tmp_path)
+    text = """
+[problem]
+type = "curve"
+samples = 10
+[units]
+length = "mm"
+angle = "deg"
+[targets]
+svg = "drawing.svg"
+svg_id = "oval"
+"""
+    (tmp_path / "p.toml").write_text(text)
+    from mechsynth.problemfile import load_problem_file
+
+    prob = load_problem_file(tmp_path / "p.toml").problem
+    assert prob.closed and prob.curve.shape == (200,) and prob.n_points == 10
+    path_text = text.replace('type = "curve"\nsamples = 10', 'type = "path"').replace(
+        'svg_id = "oval"', 'svg_points = 8')
+    (tmp_path / "q.toml").write_text(path_text)
+    pp = load_problem_file(tmp_path / "q.toml").problem
+    assert pp.n_points == 8 and pp.closed
+    (tmp_path / "r.toml").write_text(text.replace('svg = "drawing.svg"', 'svg = "../x.svg"'))
+    with pytest.raises(UserError, match="outside"):
+        load_problem_file(tmp_path / "r.toml")
+    monkeypatch.chdir(tmp_path)
+    rc = main(["run", "curve", "--targets", "drawing.svg", "--unit", "mm", "--samples", "8",
+               "--max-evals", "2000", "--no-plot", "--quiet", "--out", "o"])
+    assert rc == 0, capsys.readouterr().err
+    data = json.loads((tmp_path / "o" / "result.json").read_text())
+    assert data["problem_settings"]["closed"] is True and data["length_unit"] == "mm"

@@ -320,10 +320,16 @@ def _task_from_cli(name: str, targets: str | None, timing: str | None, unit: str
                             "(its timing is free; it matches a shape)")
         if not targets:
             raise UserError("problem 'curve' needs --targets FILE.csv (x,y columns: the "
-                            "curve's points in order)")
+                            "curve's points in order) or FILE.svg (its first <path>)")
         lu = unit or "m"
-        pts = parse_columns_csv(_read_text(Path(targets), "CSV file"), ("x", "y"),
-                                units={"x": lu, "y": lu}, source=targets, min_points=2)
+        if targets.lower().endswith(".svg"):
+            from .svgtargets import read_svg_targets
+
+            pts, closed = read_svg_targets(targets, n=200, unit=lu)
+            settings["closed"] = closed
+        else:
+            pts = parse_columns_csv(_read_text(Path(targets), "CSV file"), ("x", "y"),
+                                    units={"x": lu, "y": lu}, source=targets, min_points=2)
         settings.update(targets=pts, length_unit=lu)
         if tracked:
             settings["tracked"] = tracked

@@ -1158,7 +1158,28 @@ def _targets_section(
 ) -> tuple[NDArray[np.float64], dict[str, Any]]:
     """``[targets]``: inline rows or a CSV of ``columns``; lengths in ``lunit``, angles in rad."""
     tg = _table(ctx, data["targets"], ("targets",))
-    _keys(ctx, tg, ("targets",), ("points", "csv", *extra_keys))
+    svg_ok = tuple(columns) == ("x", "y")
+    _keys(ctx, tg, ("targets",), ("points", "csv", *(("svg", "svg_id", "svg_points")
+                                                     if svg_ok else ()), *extra_keys))
+    if "svg" in tg:
+        if "points" in tg or "csv" in tg:
+            raise ctx.fail(("targets",), "give exactly one of 'points', 'csv' and 'svg'",
+                           list(tg), 'points = [...], csv = "file.csv" or svg = "drawing.svg"',
+                           show_found=False)
+        from .svgtargets import read_svg_targets
+
+        name = _string(ctx, tg["svg"], ("targets", "svg"))
+        p = contained_path(ctx, ("targets", "svg"), name, base, "SVG drawing")
+        sid = _string(ctx, tg["svg_id"], ("targets", "svg_id")) if "svg_id" in tg else None
+        n = _integer(ctx, tg.get("svg_points", 200 if min_points <= 2 else 12),
+                     ("targets", "svg_points"), 3)
+        pts, closed = read_svg_targets(p, n=n, unit=lunit, element_id=sid)
+        if "closed" not in tg:
+            tg = {**tg, "closed": bool(closed)}
+        return pts, tg
+    if "svg_id" in tg or "svg_points" in tg:
+        raise ctx.fail(("targets",), "svg_id and svg_points go with svg = \"drawing.svg\"",
+                       list(tg), 'svg = "drawing.svg"', show_found=False)
     k = len(columns)
     row_eg = "[" + ", ".join(columns) + "]"
     what_row = "an [x, y] pair" if k == 2 and tuple(columns) == ("x", "y") else f"a {row_eg} row"
@@ -1649,7 +1670,13 @@ def path_problem(
     if unit not in LENGTH_UNITS:
         raise UserError(f"unknown length unit {unit!r}; allowed: mm, m")
     extras: dict[str, NDArray[np.float64]] = {}
-    if isinstance(targets, str | Path):
+    if isinstance(targets, str | Path) and str(targets).lower().endswith(".svg"):
+        from .svgtargets import read_svg_targets
+
+        pts, closed = read_svg_targets(targets, n=12, unit=unit)
+        settings = {"closed": closed, **settings}
+        where = str(targets)
+    elif isinstance(targets, str | Path):
         pts, extras = parse_path_csv(_read_text(Path(targets), "CSV file"), unit=unit,
                                      source=str(targets), min_points=PathProblem.min_targets)
         where = str(targets)
