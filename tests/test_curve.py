@@ -184,7 +184,7 @@ def test_bad_drawings_give_one_message(tmp_path):
         read_svg_targets(g, n=10)
     h = tmp_path / "h.svg"
     h.write_text("<svg><path d='M 0 0 L 1")
-    with pytest.raises(UserError, match="not a readable SVG drawing|draws nothing|no <path>"):
+    with pytest.raises(UserError, match=r"not a readable SVG drawing|draws nothing|no <path>"):
         read_svg_targets(h, n=10)
     with pytest.raises(UserError, match="integer in \\[3, 1000\\]"):
         read_svg_targets(f, n=2)
