@@ -1,0 +1,140 @@
+"""Every task on every linkage (issue 11): success rate over seeds on targets with a known answer.
+
+What it measures
+----------------
+The grid task × linkage — path, motion, function and curve generation with
+the four-bar, the Watt II and the Stephenson III six-bars — on targets taken
+from the linkage's own default design (so an exact solution exists):
+
+* path: the tracked point at 10 inputs over the turn, free timing;
+* motion: the tracked point and the angle of the link carrying it at 5 inputs;
+* function: the angle of the problem's default output link at 5 inputs over 120°
+  of crank (input and output measured from the first), structural error aside;
+* curve: 200 points of the tracked point's whole curve, turned by 40°, scaled
+  1.7 times and moved, resampled at 16 points, matched up to a similarity.
+
+Each cell runs ``lshade`` (mechsynth's default optimiser; its budget set by
+``--max-evals``, default 60,000 evaluations, a test-sized budget: not the
+default 50,000 per variable) over ``--seeds`` seeds.  Success: the run is
+feasible and its error is at most 1e-8 — the objective over the targets'
+``scale²`` (path, motion; ``scale = ptp(x) + ptp(y)``), the objective in rad²
+(function), the shape error (curve).  Printed per cell: successes, median and
+worst error, median wall time.  Peers (pylinkage's four-bar motion and
+function synthesis) are not run here: pylinkage is not installed by the
+project, and its exact 3–5-pose synthesis is a different method.
+
+Run
+---
+::
+
+    python benchmarks/bench_tasks.py                    # 10 seeds, 60,000 evaluations
+    python benchmarks/bench_tasks.py --seeds 3 --only fourbar --tasks path,curve
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import math
+import os
+import platform
+import statistics
+import sys
+import time
+from typing import Any
+
+import numpy as np
+
+import mechsynth
+from mechsynth.algorithms import get_algorithm
+from mechsynth.kinematics.library import load_linkage
+from mechsynth.run import run
+
+LINKAGES = ("fourbar", "watt2", "stephenson3")
+TASKS = ("path", "motion", "function", "curve")
+
+
+def build(task: str, name: str) -> tuple[Any, str]:
+    """The problem of one cell and the name of its error figure."""
+    from mechsynth.problems.curve import CurveProblem
+    from mechsynth.problems.function import FunctionProblem
+    from mechsynth.problems.motion import MotionProblem
+    from mechsynth.problems.path import PathProblem
+
+    prog = load_linkage(name).compile()
+    x = prog.default_design()[None, :]
+    tracked = prog.tracked[0]
+    if task == "path":
+        q = np.linspace(0.0, 2 * np.pi, 10, endpoint=False)
+        z = prog(x, q).point(tracked)[0]
+        return PathProblem(np.c_[z.real, z.imag], linkage=name, closed=True), "f/scale²"
+    if task == "motion":
+        q = np.linspace(0.3, 0.3 + 1.6 * np.pi, 5)
+        m = prog(x, q)
+        link = next(k for k, v in prog.links.items() if k != "ground" and tracked in v)
+        z, a = m.point(tracked)[0], m.link_angle(link)[0]
+        return MotionProblem(np.c_[z.real, z.imag, a], linkage=name, link=link), "f/scale²"
+    if task == "function":
+        q = np.linspace(0.2, 0.2 + math.radians(120), 5)
+        probe = FunctionProblem(np.c_[q, np.linspace(0.0, 0.5, 5)], linkage=name)
+        psi = prog(x, q).link_angle(probe.output)[0]
+        y = np.unwrap(psi - psi[0])
+        return FunctionProblem(np.c_[q - q[0], y], linkage=name), "f [rad²]"
+    q = np.linspace(0.0, 2 * np.pi, 200, endpoint=False)
+    z = 1.7 * np.exp(1j * math.radians(40)) * prog(x, q).point(tracked)[0] + (2 - 1j)
+    return CurveProblem(np.c_[z.real, z.imag], linkage=name, closed=True,
+                        samples=16), "shape error"
+
+
+def error(task: str, prob: Any, r: Any) -> float:
+    """The cell's error figure of a run (inf when infeasible)."""
+    if not r.feasible:
+        return math.inf
+    if task == "curve":
+        return float(r.metrics["shape_error"])
+    if task == "function":
+        return float(r.objective)
+    z = prob.targets
+    scale = float(np.ptp(z.real) + np.ptp(z.imag))
+    return float(r.objective) / scale**2
+
+
+def main(argv: list[str]) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--seeds", type=int, default=10)
+    ap.add_argument("--max-evals", type=int, default=60_000)
+    ap.add_argument("--only", default=",".join(LINKAGES), help="linkages, NAME[,NAME]")
+    ap.add_argument("--tasks", default=",".join(TASKS), help="tasks, TASK[,TASK]")
+    a = ap.parse_args(argv[1:])
+    names = [s for s in a.only.split(",") if s]
+    tasks = [s for s in a.tasks.split(",") if s]
+    bad = [n for n in names if n not in LINKAGES] + [t for t in tasks if t not in TASKS]
+    if bad or a.seeds < 1 or a.max_evals < 1000:
+        ap.error(f"unknown {bad}" if bad else "--seeds >= 1, --max-evals >= 1000")
+    print("bench_tasks: task x linkage, targets from the linkage's own default design")
+    print(f"  mechsynth {mechsynth.__version__}, numpy {np.__version__}, python "
+          f"{platform.python_version()}, {os.cpu_count()} CPUs, "
+          f"{datetime.datetime.now().isoformat(timespec='seconds')}")
+    print(f"  command: python {' '.join(argv)}")
+    print(f"  lshade, {a.max_evals} evaluations, seeds 0..{a.seeds - 1}; success: feasible and "
+          "error <= 1e-8")
+    print(f"{'task':9s} {'linkage':12s} {'D':>3s} {'success':>8s} {'median':>10s} "
+          f"{'worst':>10s} {'time [s]':>9s}  error")
+    for task in tasks:
+        for name in names:
+            prob, what = build(task, name)
+            errs, times = [], []
+            for seed in range(a.seeds):
+                t0 = time.perf_counter()
+                r = run(prob, get_algorithm("lshade", max_evaluations=a.max_evals), seed=seed)
+                times.append(time.perf_counter() - t0)
+                errs.append(error(task, prob, r))
+            ok = sum(e <= 1e-8 for e in errs)
+            print(f"{task:9s} {name:12s} {prob.dim:3d} {ok:>4d}/{a.seeds:<3d} "
+                  f"{statistics.median(errs):10.2e} {max(errs):10.2e} "
+                  f"{statistics.median(times):9.1f}  {what}", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
