@@ -99,7 +99,8 @@ def error(task: str, prob: Any, r: Any) -> float:
     return float(r.objective) / scale**2
 
 
-def main(argv: list[str]) -> int:
+def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv if argv is None else argv)
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--seeds", type=int, default=10)
     ap.add_argument("--max-evals", type=int, default=60_000)

@@ -471,3 +471,20 @@ def test_polish_runs_polishes_the_bests_of_several_runs() -> None:
     assert "starts" not in one.extra["polish"]
     with pytest.raises(ValueError, match="polish_runs"):
         LShade(polish_runs=0)
+
+
+def test_auto_restarts_follow_the_budget() -> None:
+    """restarts='auto': as many runs as get 100 generations of their initial population
+    each (at most 8 runs), none for a small budget; polish_runs='auto' one per run."""
+    p = CountingProblem(PROBLEMS["g06"])  # 2 variables: initial population 36
+    small = LShade(max_evaluations=3000, restarts="auto", polish_runs="auto").minimize(p, seed=1)
+    assert small.extra["restarts"] == 0 and len(small.extra["runs"]) == 1
+    big = LShade(max_evaluations=40_000, restarts="auto", polish_runs="auto").minimize(p, seed=1)
+    assert big.extra["restarts"] == 7 and len(big.extra["runs"]) == 8
+    assert big.extra["settings"]["restarts"] == "auto" and rel_err(PROBLEMS["g06"], big) < 1e-8
+    from mechsynth.presets import algorithm_defaults
+
+    assert algorithm_defaults("path", "lshade", 10)["restarts"] == "auto"
+    assert "restarts" not in algorithm_defaults("knee", "lshade", 15)
+    with pytest.raises(ValueError, match="restarts"):
+        LShade(restarts="many")

@@ -13,6 +13,7 @@ from typing import Any
 __all__ = [
     "BIPED_SOLVED_BUDGET",
     "BIPED_SOLVED_POLISH_SHARE",
+    "PATH_LSHADE",
     "algorithm_defaults",
     "paper_settings",
     "problem_defaults",
@@ -25,6 +26,15 @@ __all__ = [
 #: the default share 0.1 its 35,000 took 15 of a 59 s run, so its share is halved.
 BIPED_SOLVED_BUDGET = 330_000
 BIPED_SOLVED_POLISH_SHARE = 0.05
+
+
+#: lshade on path and curve problems: as many independent runs as leave each 100
+#: generations (at most 8 at the default budget), each run's best polished by least
+#: squares on the residuals.  Measured (benchmarks/bench_reliability.py, README
+#: "Reliability"): a four-bar's own curve with prescribed timing was recovered to
+#: round-off in 6 of 6 seeds against 2 of 10 with one run; a Stephenson III's in
+#: none of 3 against 1 of 10, but with a median of 1.3e-5 against 4e-3.
+PATH_LSHADE: dict[str, Any] = {"restarts": "auto", "polish_runs": "auto"}
 
 
 def paper_settings(problem: str, algorithm: str, dim: int | None = None) -> dict[str, Any]:
@@ -66,9 +76,13 @@ def algorithm_defaults(problem: str, algorithm: str, dim: int | None = None) -> 
 
     :func:`paper_settings`, plus mechsynth's own measured presets: ``lshade`` on the
     biped with solved crank angles (``dim`` 17) gets :data:`BIPED_SOLVED_BUDGET`
-    evaluations and :data:`BIPED_SOLVED_POLISH_SHARE`.
+    evaluations and :data:`BIPED_SOLVED_POLISH_SHARE`; on path and curve
+    problems :data:`PATH_LSHADE` (independent restarts, each run's best
+    polished on the residuals).
     """
     out = paper_settings(problem, algorithm, dim)
+    if problem in ("path", "curve") and algorithm == "lshade":
+        out.update(PATH_LSHADE)
     if problem == "biped" and algorithm == "lshade" and dim == 17:
         out["max_evaluations"] = BIPED_SOLVED_BUDGET
         out["polish_share"] = BIPED_SOLVED_POLISH_SHARE

@@ -178,6 +178,11 @@ DEFAULT_EVALS_PER_VARIABLE = 50_000
 #: ε-rule settings that differ from :class:`~mechsynth.algorithms.selection.EpsilonRule`'s
 #: own defaults when the rule is chosen by name (explicit rule_options override them).
 EPSILON_DEFAULTS: dict[str, float] = {"tc": 0.9}
+#: most restarts of ``restarts="auto"``, and the generations of its initial population
+#: each run must get (measured on benchmarks/paths: README, "Reliability")
+AUTO_RESTARTS = 7
+AUTO_RUN_GENERATIONS = 100
+
 #: the polish floor applies only if half the budget buys at least this many gradients
 _MIN_POLISH_GRADIENTS = 100
 #: refine share of stratified runs when ``refine_share`` is not given (see "Stratified restarts")
@@ -381,8 +386,11 @@ class LShade(Algorithm):
         Archive size / population size (default 1.0 jSO, 2.6 L-SHADE).
     p_best : float, optional
         pbest rate (default 0.25 for jSO, decreasing to half; 0.11 for L-SHADE).
-    restarts : int
-        Extra independent runs, the main budget split evenly.
+    restarts : int or "auto"
+        Extra independent runs, the main budget split evenly; ``"auto"``: as
+        many as leave each run 100 generations of its initial population, at
+        most 7 (none for a run on the clock); the count used is in
+        ``extra["restarts"]``.
     restart_stagnation : int, optional
         Restart a run after this many generations without improvement.
     refine_share : float, optional
@@ -411,8 +419,9 @@ class LShade(Algorithm):
         Central (instead of forward) finite differences in the polish: twice the
         evaluations per gradient, but exact zero-residual optima (f ≤ 1e-10)
         are reached where forward differences stall near 1e-9.
-    polish_runs : int
-        Polish the best point and the bests of up to ``polish_runs − 1`` other
+    polish_runs : int or "auto"
+        (``"auto"``: one per run.)  Polish the best point and the bests of up to
+        ``polish_runs − 1`` other
         runs (restarts, sectors), distinct, best first, sharing the polish
         budget equally; the best result is kept.  With a least-squares polish
         (a problem offering residuals) a run ending near a zero-residual basin
@@ -492,7 +501,8 @@ class LShade(Algorithm):
         _check_int("memory_size", memory_size, 2 if jso else 1, allow_none=True)
         _check_float("archive_rate", archive_rate, 0.0, 100.0, allow_none=True)
         _check_float("p_best", p_best, 0.0, 1.0, lo_open=True, allow_none=True)
-        _check_int("restarts", restarts, 0)
+        if restarts != "auto":
+            _check_int("restarts", restarts, 0)
         _check_int("restart_stagnation", restart_stagnation, 1, allow_none=True)
         _check_float("refine_share", refine_share, 0.0, 0.9, allow_none=True)
         _check_int("sectors", sectors, 1)
@@ -524,7 +534,7 @@ class LShade(Algorithm):
             archive_rate if archive_rate is not None else (1.0 if jso else 2.6)
         )
         self.p_best = float(p_best if p_best is not None else (0.25 if jso else 0.11))
-        self.restarts = int(restarts)
+        self.restarts: int | str = "auto" if restarts == "auto" else int(restarts)
         self.restart_stagnation = restart_stagnation
         self.refine_share = None if refine_share is None else float(refine_share)
         self.sectors = int(sectors)
@@ -533,8 +543,9 @@ class LShade(Algorithm):
         self.polish_gradients = int(polish_gradients)
         self.polish_method = polish_method
         self.polish_central = bool(polish_central)
-        _check_int("polish_runs", polish_runs, 1)
-        self.polish_runs = int(polish_runs)
+        if polish_runs != "auto":
+            _check_int("polish_runs", polish_runs, 1)
+        self.polish_runs: int | str = "auto" if polish_runs == "auto" else int(polish_runs)
 
     # ---------------------------------------------------------------- settings
     def settings(self) -> dict[str, Any]:
@@ -633,6 +644,7 @@ class LShade(Algorithm):
                 polish_evals = max(polish_evals, floor)
         main_evals = None if total is None else total - polish_evals
         main_time = None if self.max_time is None else self.max_time * (1.0 - share)
+        restarts = self._restarts(dim, main_evals)
         # stratified runs: one per (configuration variable, sector), confined to it
         boxes: list[tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]] = []
         if self.sectors >= 2:
@@ -653,7 +665,7 @@ class LShade(Algorithm):
             rshare = SECTOR_REFINE_SHARE if boxes else 0.0
         explore_evals = None if main_evals is None else main_evals - round(rshare * main_evals)
         if boxes and main_evals is not None:
-            per_run = explore_evals // (len(boxes) + self.restarts)
+            per_run = explore_evals // (len(boxes) + restarts)
             n_full = self.initial_pop_size(dim, None)
             if per_run < 50 * n_full:
                 # a run too short for its full population is not split any further
@@ -663,7 +675,7 @@ class LShade(Algorithm):
                 rshare = self.refine_share or 0.0
                 explore_evals = main_evals - round(rshare * main_evals)
         explore_time = None if main_time is None else main_time * (1.0 - rshare)
-        runs_planned = self.restarts + 1 + max(len(boxes) - 1, 0)
+        runs_planned = restarts + 1 + max(len(boxes) - 1, 0)
         if explore_evals is not None and explore_evals // runs_planned < 2 * self.min_pop_size:
             raise ValueError(
                 f"lshade: a budget of {total} evaluations leaves {main_evals} for the search "
@@ -773,9 +785,10 @@ class LShade(Algorithm):
             p_time = None if self.max_time is None else self.max_time - tracker.elapsed()
             # the starts: the best point, then the best of other runs (distinct, best first)
             starts = [(x_best, ev_best)]
-            if self.polish_runs > 1:
+            n_starts = restarts + 1 if self.polish_runs == "auto" else int(self.polish_runs)
+            if n_starts > 1:
                 for cx, cev in self._refine_seeds_pairs(judge, run_bests):
-                    if len(starts) >= self.polish_runs:
+                    if len(starts) >= n_starts:
                         break
                     if not any(np.array_equal(cx, sx) for sx, _ in starts):
                         starts.append((cx, cev))
@@ -832,6 +845,7 @@ class LShade(Algorithm):
                 "refine_share": rshare,
                 "polish_budget": polish_evals,
                 "stratified_runs": len(boxes),
+                "restarts": restarts,
                 "stratify_note": stratify_note,
                 "time_driven": time_driven,
                 "budget": total,
@@ -848,6 +862,17 @@ class LShade(Algorithm):
         X = X[judge.order(ev)]
         _, first = np.unique(X, axis=0, return_index=True)
         return X[np.sort(first)]
+
+    def _restarts(self, dim: int, main_evals: int | None) -> int:
+        """The number of restarts: as set, or for ``"auto"`` as many (up to
+        :data:`AUTO_RESTARTS`) as leave every run :data:`AUTO_RUN_GENERATIONS`
+        generations of its initial population (none on the clock)."""
+        if self.restarts != "auto":
+            return int(self.restarts)
+        if main_evals is None:
+            return 0
+        per = AUTO_RUN_GENERATIONS * self.initial_pop_size(dim, None)
+        return int(max(0, min(AUTO_RESTARTS, main_evals // per - 1)))
 
     @staticmethod
     def _refine_seeds_pairs(
