@@ -190,7 +190,7 @@ def fourbar_pose(
     k = dd + (r4 * r4 - r3 * r3)  # c4 of eq. (8)
     rad = (4.0 * r4 * r4) * dd - k * k  # a4² + b4² − c4²
     bad = rad < 0.0
-    with np.errstate(invalid="ignore", divide="ignore"):
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         # sqrt of the clipped radicand keeps NaN out of arctan2 (whose NaN path is
         # ~4x slower); non-assembled entries are set to NaN once at the end.
         sh = sigma * np.sqrt(np.maximum(rad, 0.0))
