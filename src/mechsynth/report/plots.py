@@ -110,13 +110,13 @@ def plot_report(
     in the frame of far targets.
     """
     rep = report if isinstance(report, DesignReport) else DesignReport.from_dict(report)
-    fig, axes = plt.subplots(1, 2, figsize=(12, 5.6))
+    fig, axes = plt.subplots(1, 2, figsize=(12, 6.0))
     ax = axes[0]
     _draw_points(ax, rep)
     ax.set_title("(a) targets vs generated, full-cycle curve")
     _frame(ax, np.concatenate([_xy(rep.targets),
                                _xy([g for g in rep.generated if g is not None])]), 0.3)
-    ax.legend(loc="best", fontsize=8)
+    _legend_below(ax)
     ax = axes[1]
     joints = [p for pose in rep.poses.values() for p in pose.joints.values()]
     tg = _xy(rep.targets)
@@ -128,7 +128,7 @@ def plot_report(
         ax.plot(tg[:, 0], tg[:, 1], "o", ms=5, mfc="none", mec="tab:red", alpha=0.5,
                 label="targets")
     ax.set_title("(b) mechanism (ground ▲, tracked point ★)")
-    ax.legend(loc="best", fontsize=8)
+    _legend_below(ax)
     for ax in axes:
         ax.grid(True, lw=0.3)
         if unit:
@@ -136,6 +136,17 @@ def plot_report(
             ax.set_ylabel(f"y [{unit}]")
     if title:
         fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
+    # fixed margins, legends below the axes: matplotlib's tight layout and its search
+    # for the "best" legend place took 0.75 of 1.6 s (profiled), and a legend below
+    # never hides a curve
+    fig.subplots_adjust(left=0.07, right=0.99, top=0.9, bottom=0.2, wspace=0.2)
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def _legend_below(ax: Any) -> None:
+    """The axes' legend under its x label, in up to three columns."""
+    handles, labels = ax.get_legend_handles_labels()
+    if handles:
+        ax.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, -0.11),
+                  ncol=min(3, len(handles)), fontsize=8, frameon=False)
