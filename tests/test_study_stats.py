@@ -151,3 +151,24 @@ def test_a_path_study_shows_the_rms_column(tmp_path: Path) -> None:
              "cell_label": "c", "result": {"report": {"headline": "rms_distance"}}}
             for k in range(2)]
     assert study_tables(runs).metrics == ("rms_distance",)
+
+
+def test_the_box_plots_axis_names_the_objectives_unit(tmp_path, monkeypatch) -> None:
+    from mechsynth.study.stats import objective_unit
+
+    assert objective_unit({"problem": "knee"}) == "mm²"
+    assert objective_unit({"problem": "biped"}) == "m²"
+    assert objective_unit({"problem": "path", "problem.length_unit": "mm"}) == "mm²"
+    assert objective_unit({"problem": "function"}) == "rad²"
+    assert objective_unit({"problem": "nope"}) == ""
+    labels: list[str] = []
+    import matplotlib.axes
+
+    real = matplotlib.axes.Axes.set_ylabel
+    monkeypatch.setattr(matplotlib.axes.Axes, "set_ylabel",
+                        lambda self, text, *a, **k: (labels.append(text),
+                                                     real(self, text, *a, **k))[1])
+    t = study_tables(RUNS)
+    boxplot(t, tmp_path / "b.png")
+    unit = objective_unit(t.runs[0])
+    assert labels and (f"[{unit}]" in labels[-1] if unit else "[" not in labels[-1])

@@ -73,14 +73,47 @@ def _draw_pose(ax: Any, pose: Pose, colour: str, label: str, names: bool) -> Non
             xy = np.vstack([xy, xy[:1]])
         ax.plot(xy[:, 0], xy[:, 1], "-", color=colour, lw=2, label=label if first else None)
         first = False
+    span = np.ptp(np.array(list(js.values()), dtype=float), axis=0).max() if js else 0.0
     for j in pose.ground:
         if j in js:
             ax.plot(*js[j], marker="^", ms=10, color="0.3", zorder=2)
+            if span > 0:
+                _hatched_ground(ax, js[j], 0.035 * span)
     for name, p in js.items():
         mark = "*" if name in pose.tracked else "o"
         ax.plot(p[0], p[1], mark, ms=7 if mark == "*" else 4, mfc="white", mec=colour, zorder=3)
-        if names:
-            ax.annotate(name, p, textcoords="offset points", xytext=(3, 3), fontsize=7)
+    if names and span > 0:
+        for name, at in _label_places(js, 0.045 * span).items():
+            ax.annotate(name, js[name], xytext=at, textcoords="data", fontsize=7,
+                        ha="center", va="center", zorder=4)
+
+
+def _label_places(joints: Mapping[str, Any], d: float) -> dict[str, tuple[float, float]]:
+    """Where to write each joint's name: at distance ``d`` from it, in the one of eight
+    directions farthest from every joint and every name already placed (greedy, in the
+    order of the joints), so that names do not sit on each other or on a joint."""
+    pts = np.array([[float(v[0]), float(v[1])] for v in joints.values()], dtype=float)
+    ang = np.arange(8) * (np.pi / 4) + np.pi / 4  # up-right first
+    dirs = d * np.c_[np.cos(ang), np.sin(ang)]
+    placed: list[np.ndarray] = []
+    out: dict[str, tuple[float, float]] = {}
+    for name, p in zip(joints, pts, strict=True):
+        cand = p[None, :] + dirs
+        others = np.vstack([pts, *placed]) if placed else pts
+        dist = np.linalg.norm(cand[:, None, :] - others[None, :, :], axis=2).min(axis=1)
+        best = cand[int(np.argmax(dist))]
+        placed.append(best[None, :])
+        out[name] = (float(best[0]), float(best[1]))
+    return out
+
+
+def _hatched_ground(ax: Any, p: Any, s: float) -> None:
+    """The usual ground symbol under a pivot: a base line with short hatches below."""
+    x, y = float(p[0]), float(p[1]) - 0.8 * s
+    ax.plot([x - s, x + s], [y, y], "-", color="0.3", lw=1.2, zorder=2)
+    for k in range(5):
+        u = x - s + k * (2 * s / 4)
+        ax.plot([u, u - 0.45 * s], [y, y - 0.55 * s], "-", color="0.3", lw=0.8, zorder=2)
 
 
 def _frame(ax: Any, xy: np.ndarray, pad: float) -> None:

@@ -33,6 +33,7 @@ __all__ = [
     "PUBLISHED",
     "StudyTables",
     "boxplot",
+    "objective_unit",
     "published_table",
     "study_tables",
     "write_csv",
@@ -449,6 +450,27 @@ def print_tables(console: Any, tables: StudyTables, title: str = "Study",
                             f"({tables.published.get('source', '')}; published = the paper's)"))
 
 
+def objective_unit(run: Mapping[str, Any]) -> str:
+    """The unit of a run's objective (a flat run row): the squared length unit of its
+    problem's settings or class (``mm²`` for the knee, ``m²`` for the biped), ``rad²``
+    for function generation; ``""`` when unknown."""
+    problem = str(run.get("problem") or "")
+    if problem == "function":
+        return "rad²"
+    unit = run.get("problem.length_unit")
+    if not unit:
+        from importlib import import_module
+
+        from ..problems import PROBLEMS
+
+        target = PROBLEMS.get(problem)
+        if target is None:
+            return ""
+        mod, cls = target.split(":")
+        unit = getattr(getattr(import_module(mod), cls), "length_unit", "")
+    return f"{unit}²" if unit else ""
+
+
 def boxplot(tables: StudyTables, path: str | Path, title: str = "Study",
             log: bool | None = None) -> Path | None:
     """Box plot of the final J of every run per cell (runs whose best is feasible).
@@ -488,7 +510,9 @@ def boxplot(tables: StudyTables, path: str | Path, title: str = "Study",
         ax.set_yscale("log")
     keys = ", ".join(k.split(".", 1)[1] for k in tables.grid_keys) or "cell"
     ax.set_xlabel(f"{keys}   (feasible runs / runs)")
-    ax.set_ylabel("final J (feasible runs)")
+    units = {objective_unit(r) for r in tables.runs}
+    unit = units.pop() if len(units) == 1 else ""
+    ax.set_ylabel(f"final J [{unit}] (feasible runs)" if unit else "final J (feasible runs)")
     ax.set_title(title)
     ax.grid(True, axis="y", alpha=0.3)
     fig.tight_layout()
