@@ -10,6 +10,7 @@ import pytest
 from PIL import Image
 
 from mechsynth.cli import main
+from mechsynth.errors import UserError
 from mechsynth.problems import get_problem
 from mechsynth.problems.biped import table6_design
 from mechsynth.problems.knee_data import TABLE4_DESIGN
@@ -234,3 +235,31 @@ def test_cli_animate_bad_input_is_one_error_line(tmp_path, capsys, content, need
     assert err.startswith("error: ") and needle in err and len(err.strip().splitlines()) == 1
     assert "Traceback" not in err
     assert not (tmp_path / "result.gif").exists()
+
+
+def test_animate_writes_an_mp4_where_an_encoder_is_present(tmp_path, monkeypatch):
+    """An MP4 through imageio-ffmpeg (a test extra): a real H.264 file, every frame in it,
+    read back with ffmpeg itself; without the extra, one clear error."""
+    import subprocess
+    import sys
+
+    problem, x = CASES["biped-variables"]
+    cyc = problem.cycle(x, n_frames=8)
+    try:
+        import imageio_ffmpeg
+    except ImportError:
+        monkeypatch.setitem(sys.modules, "imageio_ffmpeg", None)
+        with pytest.raises(UserError, match="mechsynth\\[video\\]"):
+            animate(cyc, tmp_path / "leg.mp4")
+        pytest.skip("imageio-ffmpeg is not installed (pip install '.[video]'): the MP4 "
+                    "itself is not tested")
+    out = animate(cyc, tmp_path / "leg.mp4", fps=10, title="biped")
+    data = out.read_bytes()
+    assert data[4:8] == b"ftyp" and len(data) > 2000
+    probe = subprocess.run([imageio_ffmpeg.get_ffmpeg_exe(), "-i", str(out)],
+                           capture_output=True, text=True)
+    assert "Video: h264" in probe.stderr
+    assert imageio_ffmpeg.count_frames_and_secs(str(out))[0] == 8
+    monkeypatch.setitem(sys.modules, "imageio_ffmpeg", None)
+    with pytest.raises(UserError, match="mechsynth\\[video\\]"):
+        animate(cyc, tmp_path / "again.mp4")

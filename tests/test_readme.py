@@ -47,6 +47,7 @@ WRITES: dict[str, list[str]] = {
     "mechsynth front knee": ["out/front/L80.json", "out/front/front.csv"],
     "mechsynth export out/knee-lshade-seed1/result.json --dxf knee.dxf": ["knee.dxf"],
     "mechsynth animate out/knee-lshade-seed1/result.json": ["out/knee-lshade-seed1/result.gif"],
+    "mechsynth animate out/knee-lshade-seed1/result.json --out knee.mp4": ["knee.mp4"],
     "mechsynth report out/knee-lshade-seed1/result.json": ["out/knee-lshade-seed1/result.html"],
     "mechsynth export out/knee-lshade-seed1/result.json --dxf knee.dxf --svg knee.svg":
         ["knee.dxf", "knee.svg"],

@@ -932,13 +932,14 @@ def workshop_pose_links(report: dict[str, Any]) -> dict[str, dict[str, Any]]:
 @cli.command("animate")
 @click.argument("result_file", metavar="RESULT.json")
 @click.option("--out", type=click.Path(dir_okay=False),
-              help="GIF to write (default: RESULT.gif beside RESULT.json).")
+              help="GIF (or .mp4, with the optional extra imageio-ffmpeg) to write "
+                   "(default: RESULT.gif beside RESULT.json).")
 @click.option("--frames", "n_frames", type=click.IntRange(2, 3600), default=120,
               show_default=True, help="Frames over one crank turn.")
 @click.option("--fps", type=click.IntRange(1, 100), default=30, show_default=True,
               help="Frames per second.")
 def animate_cmd(result_file: str, out: str | None, n_frames: int, fps: int) -> None:
-    """Animate a result's mechanism through one crank turn (a GIF).
+    """Animate a result's mechanism through one crank turn (a GIF, or an MP4).
 
     RESULT.json is a result.json or an `evaluate --json` output: the problem is
     rebuilt from its `problem` and `problem_settings`, the design from `design`.

@@ -1,4 +1,4 @@
-"""Animated GIF of one design moving through its motion cycle.
+"""Animated GIF (or MP4) of one design moving through its motion cycle.
 
 Draws the frames of a problem's ``cycle()`` (see e.g.
 :meth:`mechsynth.problems.knee.KneeProblem.cycle`): ``{"angles": [...],
@@ -122,7 +122,7 @@ def animate(
     targets: Sequence[Any] | None = None,
     progress: Callable[[int, int], None] | None = None,
 ) -> Path:
-    """Write the animation of one design's motion cycle as a GIF.
+    """Write the animation of one design's motion cycle as a GIF (or an MP4).
 
     Parameters
     ----------
@@ -132,7 +132,9 @@ def animate(
         ``[[a, b, c], ...]`` and ``point`` ``[x, y]`` or None), optionally
         ``angles`` (crank angles, rad; shown per frame) and ``unit``.
     path : str or path-like
-        GIF file to write (its folder must exist).
+        File to write (its folder must exist): a GIF, or with the suffix
+        ``.mp4`` an H.264 video through imageio-ffmpeg (the optional extra
+        ``pip install 'mechsynth[video]'``, which brings its own ffmpeg).
     fps : int
         Frames per second of the GIF (it loops forever).
     title : str, optional
@@ -155,7 +157,18 @@ def animate(
     ------
     ValueError
         If ``cycle`` has no frames or ``fps`` is not a positive integer.
+    UserError
+        For an MP4 without imageio-ffmpeg installed.
     """
+    video = str(path).lower().endswith(".mp4")
+    if video:
+        try:
+            import imageio_ffmpeg
+        except ImportError:
+            from ..errors import UserError
+
+            raise UserError(f"{path}: an MP4 needs the optional extra imageio-ffmpeg (pip "
+                            "install 'mechsynth[video]'); a .gif needs nothing more") from None
     frames = _frames(cycle)
     if isinstance(fps, bool) or not isinstance(fps, int | np.integer) or fps < 1:
         raise ValueError(f"animate: fps must be an integer >= 1, got {fps!r}")
@@ -272,19 +285,36 @@ def animate(
         background = canvas.copy_from_bbox(fig.bbox)
         images = []
         palette: Image.Image | None = None
-        for i in range(n):
-            update(i)
-            canvas.restore_region(background)
-            for art in moving:
-                ax.draw_artist(art)
-            rgb = Image.fromarray(np.asarray(canvas.buffer_rgba())[..., :3].copy())
-            if palette is None:  # one palette for every frame (same colours throughout)
-                palette = rgb.quantize(colors=128, method=Image.Quantize.MEDIANCUT)
-            images.append(rgb.quantize(palette=palette, dither=Image.Dither.NONE))
-            if progress is not None:
-                progress(i + 1, n)
-        images[0].save(path, save_all=True, append_images=images[1:], loop=0,
-                       duration=max(round(1000.0 / fps), 10), optimize=False)
+        writer = None
+        if video:
+            h, w = np.asarray(canvas.buffer_rgba()).shape[:2]
+            h2, w2 = h - h % 2, w - w % 2  # yuv420p wants even sides
+            writer = imageio_ffmpeg.write_frames(str(path), (w2, h2), fps=fps,
+                                                 codec="libx264", macro_block_size=1,
+                                                 ffmpeg_log_level="error")
+            writer.send(None)
+        try:
+            for i in range(n):
+                update(i)
+                canvas.restore_region(background)
+                for art in moving:
+                    ax.draw_artist(art)
+                buf = np.asarray(canvas.buffer_rgba())[..., :3]
+                if writer is not None:
+                    writer.send(np.ascontiguousarray(buf[:h2, :w2]).tobytes())
+                else:
+                    rgb = Image.fromarray(buf.copy())
+                    if palette is None:  # one palette for every frame (same colours)
+                        palette = rgb.quantize(colors=128, method=Image.Quantize.MEDIANCUT)
+                    images.append(rgb.quantize(palette=palette, dither=Image.Dither.NONE))
+                if progress is not None:
+                    progress(i + 1, n)
+        finally:
+            if writer is not None:
+                writer.close()
+        if writer is None:
+            images[0].save(path, save_all=True, append_images=images[1:], loop=0,
+                           duration=max(round(1000.0 / fps), 10), optimize=False)
     finally:
         plt.close(fig)
     return path
