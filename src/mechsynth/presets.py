@@ -33,7 +33,7 @@ BIPED_SOLVED_POLISH_SHARE = 0.05
 #: squares on the residuals.  Measured (benchmarks/bench_reliability.py, README
 #: "Reliability"): a four-bar's own curve with prescribed timing was recovered to
 #: round-off in 6 of 6 seeds against 2 of 10 with one run; a Stephenson III's in
-#: none of 3 against 1 of 10, but with a median of 1.3e-5 against 4e-3.
+#: none of 3 against 1 of 10, but with a median of 1.3e-5 against 7.5e-4.
 PATH_LSHADE: dict[str, Any] = {"restarts": "auto", "polish_runs": "auto"}
 
 
