@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from mechsynth.kinematics.compile import Program
@@ -321,6 +321,7 @@ def test_gait_from_mapping_round_trip() -> None:
 @given(L=st.floats(50.0, 600.0), offset=st.floats(-50.0, 50.0),
        proximal=st.floats(-180.0, 180.0), sign=st.sampled_from([1, -1]),
        height=st.floats(1400.0, 2000.0))
+@example(L=50.0, offset=0.0, proximal=-49.875, sign=-1, height=1400.0)  # cap a few ulps over
 def test_property_single_axis(L: float, offset: float, proximal: float, sign: int,
                               height: float) -> None:
     prog = single_axis(L)

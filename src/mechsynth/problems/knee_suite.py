@@ -868,7 +868,10 @@ def _suite(program: Program, X: FloatArray, q0: FloatArray, s: KneeSuiteSettings
         inrange = (Q >= lo_in) & (Q <= hi_in)
     inc = np.ones_like(asm)
     inc[:, 1:] = phi[:, 1:] > phi[:, :-1]
-    under = phi <= cap
+    # at the cap within round-off is at the cap (a sample a few ulps past it would
+    # otherwise end the trace and leave the cap's grid point invalid, by chance)
+    cap_tol = cap + 1e-9
+    under = phi <= cap_tol
     ok = asm & inrange & inc & under
     prefix = np.logical_and.accumulate(ok, axis=1)
     kstar = prefix.sum(axis=1) - 1  # last valid sample; -1: not even at extension
@@ -907,7 +910,7 @@ def _suite(program: Program, X: FloatArray, q0: FloatArray, s: KneeSuiteSettings
             f_m = phi_lo + sg * _wrap(r_m - rel_lo)
             a_m, _, _ = _assembly_fail(mm)
             w_m = sg * dirs * _omega(mm, thigh, shank)[:, 0]
-            good = a_m[:, 0] & (w_m > 0.0) & (f_m <= cap) & (f_m > phi_lo) & active
+            good = a_m[:, 0] & (w_m > 0.0) & (f_m <= cap_tol) & (f_m > phi_lo) & active
             if with_mu:
                 good &= _transmission_ok(mm, s.transmission_bound_deg, rrr)[0][:, 0]
             if not crank:
