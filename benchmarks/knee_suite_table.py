@@ -9,7 +9,9 @@ published design (Table 4, the crank angles of ``mechsynth verify knee``: full
 extension at A, B, E parallel, θ2 = 1.4239 rad), then one column per result
 file given (e.g. ``out/knee-lshade-seed1/result.json`` of ``mechsynth run
 knee``), each evaluated with the default suite settings (de Leva 1996 male leg,
-TKA line through the knee reference point, hip moment 20 N·m, body 73 kg).
+TKA line through the knee reference point, hip moment 20 N·m, body 73 kg) and
+the swing toe clearance over the normative gait ``--gait`` (default
+``schwartz2008``: Schwartz et al. 2008, free speed; ``none`` leaves it out).
 """
 
 from __future__ import annotations
@@ -49,6 +51,8 @@ ROWS = [
     ("envelope_posterior_mm", "envelope posterior of K [mm]"),
     ("system_height_mm", "system height [mm]"),
     ("iso_lever_arm_mm", "ISO 10328 lever arm of the ICR in extension [mm]"),
+    ("toe_clearance_min_mm", "least toe clearance in swing (gait) [mm]"),
+    ("toe_clearance_single_axis_mm", "the same, single-axis knee at K [mm]"),
 ]
 
 
@@ -74,18 +78,23 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("results", nargs="*", metavar="RESULT.json",
                     help="knee results to tabulate beside the published design")
-    argv = ap.parse_args(argv).results
-    p = KneeProblem()
+    ap.add_argument("--gait", default="schwartz2008",
+                    help="normative gait for the toe clearance (schwartz2008, or none)")
+    args = ap.parse_args(argv)
+    suite = {} if args.gait == "none" else {"gait": args.gait}
+    p = KneeProblem(suite=suite or None)
     v = verify_published(p)
     t1, t6 = v["inactive_joint_crank_angles"]
     th = [t1] + [r["circuits"]["+1"]["theta2"] for r in v["points"][1:5]] + [t6]
     pub = {**TABLE4_DESIGN, **{f"theta2_{i + 1}": float(t % (2 * math.pi))
                                for i, t in enumerate(th)}}
     cols = {"seed 000, Table 4": column(p, p.design_vector({k: pub[k] for k in p.variables}))}
-    for path in argv:
+    for path in args.results:
         with open(path, encoding="utf-8") as f:
             data = json.load(f)
-        q = KneeProblem(**{k: w for k, w in data["problem_settings"].items()})
+        settings = dict(data["problem_settings"])
+        settings["suite"] = {**settings.get("suite", {}), **suite} or None
+        q = KneeProblem(**settings)
         cols[path] = column(q, q.design_vector(data["design"]))
     names = list(cols)
     print("| metric | " + " | ".join(names) + " |")

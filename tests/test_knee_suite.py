@@ -316,6 +316,44 @@ def test_gait_from_mapping_round_trip() -> None:
     assert GaitTrajectory.from_mapping(g.to_dict(), "t").to_dict() == g.to_dict()
 
 
+def test_normative_gait_schwartz2008() -> None:
+    from mechsynth.problems.gait_data import SCHWARTZ2008_FREE, schwartz2008
+
+    g = GaitTrajectory.from_mapping("schwartz2008", "t")
+    t = schwartz2008()
+    assert len(SCHWARTZ2008_FREE) == 51
+    np.testing.assert_array_equal(g.cycle_pct, np.arange(0.0, 101.0, 2.0))
+    # the published curve's landmarks (Schwartz et al. 2008, free speed, means)
+    k = g.knee_flexion_deg
+    assert k.max() == 59.1317 and g.cycle_pct[k.argmax()] == 72.0  # peak swing flexion
+    stance = g.cycle_pct <= 30
+    assert k[stance].max() == 19.2943 and g.cycle_pct[stance][k[stance].argmax()] == 12.0
+    # thigh inclination = hip flexion (to the pelvis) - anterior pelvic tilt
+    np.testing.assert_array_equal(g.hip_flexion_deg, t["hip_flexion_deg"] - t["pelvic_tilt_deg"])
+    assert g.swing_from_pct == 60.0 and "Schwartz" in g.source and g.hip_height_mm is None
+    assert g.to_dict() == "schwartz2008"
+    np.testing.assert_array_equal(GaitTrajectory.from_mapping(g.to_dict(), "t")
+                                  .knee_flexion_deg, k)
+    with pytest.raises(SuiteError, match="normative trajectory \\(schwartz2008\\)"):
+        GaitTrajectory.from_mapping("winter", "t")
+
+
+def test_named_gait_equals_the_same_table_given_by_hand() -> None:
+    from mechsynth.problems.knee import KneeProblem
+
+    g = GaitTrajectory.normative("schwartz2008")
+    table = {"cycle_pct": g.cycle_pct.tolist(), "hip_flexion_deg": g.hip_flexion_deg.tolist(),
+             "knee_flexion_deg": g.knee_flexion_deg.tolist(), "swing_from_pct": 60.0,
+             "source": "typed in"}
+    rng = np.random.default_rng(2)
+    a = KneeProblem(suite={"gait": "schwartz2008"}, objective="toe_clearance")
+    b = KneeProblem(suite={"gait": table}, objective="toe_clearance")
+    X = a.lower + rng.random((200, a.dim)) * (a.upper - a.lower)
+    np.testing.assert_array_equal(a.evaluate(X).f, b.evaluate(X).f)
+    assert a.settings()["suite"] == {"gait": "schwartz2008"}
+    assert KneeProblem(**a.settings()).settings() == a.settings()
+
+
 # ---------------------------------------------------------------- properties
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(L=st.floats(50.0, 600.0), offset=st.floats(-50.0, 50.0),

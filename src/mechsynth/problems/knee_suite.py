@@ -88,10 +88,12 @@ Normative numbers and their sources
   Pantoja-García et al. 2017).
 * Swing flexion 60° (where the shortening gain is summarised): peak knee
   flexion in swing, the lower end of issue 12's walking figure.
-* Normative gait table: **none is shipped.**  A hip/knee trajectory at 2 %
-  steps (Winter's or Schwartz et al. 2008 tables) is not typed in because its
-  values are not at hand to be checked; :func:`swing_toe_clearance` and the
-  ``gait`` setting take a trajectory the user gives, with its source.
+* Normative gait: ``suite.gait = "schwartz2008"`` is the mean free-speed
+  trajectory of Schwartz, Rozumalski & Trost (2008), J. Biomech. 41(8):
+  1639–1650, at 2 % steps (typically developing children; the table, how it
+  was read and its limits are in :mod:`~mechsynth.problems.gait_data`); toe-off
+  at 60 % (Perry 1992).  A trajectory the user gives (a table with its
+  ``source``) replaces it.
 * ISO 10328 (structural testing of lower-limb prostheses): its test load lines'
   offsets are **not** typed in (the standard's text is not at hand).  The
   effective knee centre is read kinematically as the ICR in full extension, and
@@ -130,9 +132,11 @@ __all__ = [
     "ACTIVITIES_DEG",
     "FOOT_RATIO",
     "LIMITS",
+    "NORMATIVE_GAITS",
     "OBJECTIVE_TERMS",
     "SHANK_RATIO",
     "SUITE_CONSTRAINTS",
+    "TERM_DISPLAY",
     "THIGH_RATIO",
     "Envelope",
     "GaitTrajectory",
@@ -183,6 +187,21 @@ OBJECTIVE_TERMS: dict[str, str] = {
     "toe_clearance": "-(minimum toe clearance in swing) (mm), needs a gait trajectory",
     "height": "system height of the envelope, above plus below the reference (mm)",
 }
+
+#: how a designer reads each objective term: (label, unit, sign, better); the value
+#: shown is ``sign × term`` (``polode``: the RMS distance, sqrt(term / points)).
+TERM_DISPLAY: dict[str, tuple[str, str, float, str]] = {
+    "polode": ("polode RMS", "mm", 1.0, "lower"),
+    "stability": ("least alpha, stance", "mm", -1.0, "higher"),
+    "zone": ("least zone margin", "mm", -1.0, "higher"),
+    "flexion": ("maximum flexion", "deg", -1.0, "higher"),
+    "clearance": ("shortening gain at swing", "mm", -1.0, "higher"),
+    "toe_clearance": ("least toe clearance, swing", "mm", -1.0, "higher"),
+    "height": ("system height", "mm", 1.0, "lower"),
+}
+
+#: normative gait trajectories shipped with mechsynth (``suite.gait = NAME``).
+NORMATIVE_GAITS = ("schwartz2008",)
 
 #: knee-suite constraint settings of :class:`~mechsynth.problems.knee.KneeProblem`.
 SUITE_CONSTRAINTS: dict[str, str] = {
@@ -269,6 +288,8 @@ class GaitTrajectory:
     swing_from_pct: float
     source: str
     hip_height_mm: FloatArray | None = None
+    #: the name of a normative trajectory (:meth:`normative`), None for the user's own
+    name: str | None = None
 
     KEYS = ("cycle_pct", "hip_flexion_deg", "knee_flexion_deg", "swing_from_pct",
             "hip_height_mm", "source")
@@ -278,8 +299,11 @@ class GaitTrajectory:
         """Validated from a mapping (the ``gait`` table of the suite settings)."""
         if isinstance(m, GaitTrajectory):
             return m
+        if isinstance(m, str) and m in NORMATIVE_GAITS:
+            return cls.normative(m)
         if not isinstance(m, Mapping):
-            raise SuiteError(f"{where}: 'gait' must be a table with {', '.join(cls.KEYS)}, "
+            raise SuiteError(f"{where}: 'gait' must be a table with {', '.join(cls.KEYS)} "
+                             f"or a normative trajectory ({', '.join(NORMATIVE_GAITS)}), "
                              f"got {m!r}")
         unknown = [k for k in m if k not in cls.KEYS]
         if unknown:
@@ -317,7 +341,28 @@ class GaitTrajectory:
         return cls(pct, arrays["hip_flexion_deg"], arrays["knee_flexion_deg"], swing,
                    src.strip(), arrays.get("hip_height_mm"))
 
-    def to_dict(self) -> dict[str, Any]:
+    @classmethod
+    def normative(cls, name: str = "schwartz2008") -> GaitTrajectory:
+        """A normative trajectory shipped with mechsynth, by name (:data:`NORMATIVE_GAITS`).
+
+        ``"schwartz2008"``: the means of Schwartz, Rozumalski & Trost (2008) at free
+        speed (:mod:`~mechsynth.problems.gait_data`, where the source, the
+        reading of the table and its limits are stated): the thigh's inclination
+        is hip flexion minus anterior pelvic tilt, swing starts at 60 %.
+        """
+        if name not in NORMATIVE_GAITS:
+            raise SuiteError(f"unknown normative gait {name!r}; allowed: "
+                             f"{', '.join(NORMATIVE_GAITS)}")
+        from .gait_data import SCHWARTZ2008_SOURCE, TOE_OFF_PCT, schwartz2008
+
+        t = schwartz2008()
+        return cls(t["cycle_pct"], t["thigh_deg"], t["knee_flexion_deg"], TOE_OFF_PCT,
+                   SCHWARTZ2008_SOURCE, None, name)
+
+    def to_dict(self) -> dict[str, Any] | str:
+        """JSON-able: a normative trajectory's name, else the table."""
+        if self.name is not None:
+            return self.name
         d: dict[str, Any] = {"cycle_pct": self.cycle_pct.tolist(),
                              "hip_flexion_deg": self.hip_flexion_deg.tolist(),
                              "knee_flexion_deg": self.knee_flexion_deg.tolist(),
