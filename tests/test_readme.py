@@ -45,6 +45,7 @@ WRITES: dict[str, list[str]] = {
                                  "out/cr-sweep/cells.csv", "out/cr-sweep/runs.csv",
                                  "out/cr-sweep/boxplot.png"],
     "mechsynth front knee": ["out/front/L80.json", "out/front/front.csv"],
+    "mechsynth front knee --objectives": ["out/pareto/pareto.json", "out/pareto/P001.json"],
     "mechsynth export out/knee-lshade-seed1/result.json --dxf knee.dxf": ["knee.dxf"],
     "mechsynth animate out/knee-lshade-seed1/result.json": ["out/knee-lshade-seed1/result.gif"],
     "mechsynth animate out/knee-lshade-seed1/result.json --out knee.mp4": ["knee.mp4"],
@@ -121,6 +122,8 @@ def budgeted(cmd: str) -> str:
         return cmd + " --generations 3 --seeds 2"
     if words[:2] == ["mechsynth", "study"] and words[2].endswith(".toml"):
         return cmd + " --generations 3 --seeds 2"
+    if words[:3] == ["mechsynth", "front", "knee"] and "--objectives" in words:
+        return cmd + " --max-evals 14000"  # the term anchors' least budget
     if words[:3] == ["mechsynth", "front", "knee"]:
         return cmd + " --bounds 60,80 --max-evals 4000"
     if words[:2] == ["mechsynth", "animate"] and "--frames" not in words:

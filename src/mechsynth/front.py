@@ -939,17 +939,58 @@ class _Display:
 @click.option("--no-warm-start", is_flag=True,
               help="Optimise every L independently (the front may then not be monotone).")
 @click.option("--quiet", "-q", is_flag=True, help="No progress display or table.")
+@click.option("--objectives", type=str,
+              help="Instead of the size front: the Pareto set in these terms, e.g. "
+                   "polode,stability,clearance (terms: polode, stability, zone, flexion, "
+                   "clearance, toe_clearance, height).")
+@click.option("--seed", type=click.IntRange(min=0), default=1, show_default=True,
+              help="With --objectives: the seed of the whole search.")
+@click.option("--pop-size", type=click.IntRange(min=8),
+              help="With --objectives: the multi-objective population.")
+@click.option("--no-anchors", is_flag=True,
+              help="With --objectives: no single-objective anchor runs first.")
+@click.option("--formulation", type=click.Choice(["default", "paper", "fourbar"]),
+              help="With --objectives: the knee formulation (fourbar: the plain four-bar "
+                   "knee).")
+@click.option("--file", "problem_file", type=click.Path(dir_okay=False),
+              help="With --objectives: knee settings (suite, suite_constraints, bounds) from "
+                   "this problem file.")
 def front_command(problem_name: str, minimum: float | None, maximum: float | None,
                   step: float | None, bounds: str | None, seeds: int, max_evals: int | None,
                   max_time: float | None, pivot_ratio: float, out: str, resume: bool,
-                  no_warm_start: bool, quiet: bool) -> None:
+                  no_warm_start: bool, quiet: bool, objectives: str | None, seed: int,
+                  pop_size: int | None, no_anchors: bool, formulation: str | None,
+                  problem_file: str | None) -> None:
     """Trade-off between ICR error and size envelope: optimise PROBLEM (knee) at each L.
 
     \b
     Writes OUT/front/L{L}.json (re-evaluate with `mechsynth evaluate knee
     --design OUT/front/L80.json --length-max 80 --pivot-box 66.67`),
     front.csv, front.md and front.png.
+
+    \b
+    With --objectives A,B[,C...]: the designs no other beats in every term
+    (OUT/pareto/P001.json ..., pareto.json/.csv/.md/.png).
     """
+    ctx = click.get_current_context()
+    if objectives is not None:
+        size_only = [f"--{n.replace('_', '-')}" for n in
+                     ("minimum", "maximum", "step", "bounds", "seeds", "max_time", "pivot_ratio",
+                      "resume", "no_warm_start")
+                     if ctx.get_parameter_source(n) == click.core.ParameterSource.COMMANDLINE]
+        if size_only:
+            names = ", ".join(o.replace("--minimum", "--min").replace("--maximum", "--max")
+                              for o in size_only)
+            raise UserError(f"{names}: option(s) of the size front, not of --objectives")
+        _pareto_command(problem_name, objectives, seed, max_evals, pop_size, no_anchors,
+                        formulation, problem_file, out, quiet)
+        return
+    mo_only = [f"--{n.replace('_', '-')}" for n in ("seed", "pop_size", "no_anchors",
+                                                    "formulation", "problem_file")
+               if ctx.get_parameter_source(n) == click.core.ParameterSource.COMMANDLINE]
+    if mo_only:
+        raise UserError(f"{', '.join(mo_only).replace('--problem-file', '--file')}: "
+                        "option(s) of --objectives (the size front takes --seeds)")
     if problem_name not in FRONT_PROBLEMS:
         raise UserError(f"mechsynth front supports problem(s) {', '.join(FRONT_PROBLEMS)} "
                         f"only, not '{problem_name}'")
@@ -991,3 +1032,71 @@ def front_command(problem_name: str, minimum: float | None, maximum: float | Non
                   + (f", {n_res} resumed" if n_res else "")
                   + f", {result.wall_time:.1f} s; wrote {result.front_dir}/L*.json, "
                   + ", ".join(str(p) for p in result.files.values()))
+
+
+def _pareto_command(problem_name: str, objectives: str, seed: int, max_evals: int | None,
+                    pop_size: int | None, no_anchors: bool, formulation: str | None,
+                    problem_file: str | None, out: str, quiet: bool) -> None:
+    """``front PROBLEM --objectives ...``: the Pareto set (:mod:`mechsynth.pareto`)."""
+    from .pareto import DEFAULT_PARETO_EVALUATIONS, PARETO_PROBLEMS, trace_pareto
+    from .report.tables import make_console
+
+    if problem_name not in PARETO_PROBLEMS:
+        raise UserError(f"mechsynth front --objectives supports problem(s) "
+                        f"{', '.join(PARETO_PROBLEMS)} only, not '{problem_name}'")
+    settings: dict[str, Any] = {}
+    if problem_file is not None:
+        from .problemfile import load_problem_file
+
+        spec = load_problem_file(problem_file)
+        if spec.problem_type != problem_name:
+            raise UserError(f"--file {problem_file}: a '{spec.problem_type}' problem, not "
+                            f"'{problem_name}'")
+        settings = {k: v for k, v in spec.problem_settings.items() if k != "objective"}
+    if formulation is not None:
+        settings["formulation"] = formulation
+    budget = max_evals if max_evals is not None else DEFAULT_PARETO_EVALUATIONS
+    console = make_console(stderr=True)
+    state = {"last": 0.0}
+
+    def progress(e: dict[str, Any]) -> None:
+        if quiet:
+            return
+        if e["event"] == "anchor":
+            console.print(f"anchor {e['index'] + 1}/{e['of']}: {e['term']} alone")
+        elif e["event"] == "search":
+            console.print("multi-objective search (gde3)")
+        elif e["event"] == "gen" and time.perf_counter() - state["last"] > 5.0:
+            state["last"] = time.perf_counter()
+            console.print(f"  {e.get('nfev', 0)} evaluations", highlight=False)
+
+    result = trace_pareto(objectives, problem=problem_name, problem_settings=settings,
+                          seed=seed, max_evaluations=budget, pop_size=pop_size,
+                          anchors=not no_anchors, out_dir=out, progress=progress)
+    if result.note:
+        console.print(f"note: {result.note}")
+    if quiet:
+        return
+    from rich.markup import escape
+    from rich.table import Table
+
+    from .problems import get_problem
+
+    prob = get_problem(problem_name, **{k: v for k, v in result.problem_settings.items()})
+    t = Table(title=f"{problem_name}: {len(result.points)} Pareto designs in "
+                    f"{', '.join(result.objectives)} (seed {result.seed})",
+              title_justify="left", header_style="bold")
+    t.add_column("point", justify="right")
+    for term in result.objectives:
+        t.add_column(escape(f"{prob.term_label(term)} [{prob.term_unit(term)}] "
+                            f"({prob.term_sense(term)} better)"), justify="right")
+    for p in result.points:
+        t.add_row(str(p.index), *(f"{p.shown[term]:.4g}" for term in result.objectives))
+    out_console = make_console()
+    out_console.print(t)
+    if not result.feasible:
+        out_console.print("[red]no feasible design was found: these are the least-violating "
+                          "designs[/red]")
+    out_console.print(f"{result.evaluations} evaluations, {result.wall_time:.1f} s; wrote "
+                      f"{result.pareto_dir}/P*.json, "
+                      + ", ".join(str(p) for p in result.files.values()))

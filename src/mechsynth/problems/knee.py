@@ -145,6 +145,7 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ..evaluation import Evaluation
 from ..kinematics.compile import Motion, Program
 from ..kinematics.fourbar import transmission_angle
 from ..kinematics.library import load_linkage
@@ -157,6 +158,7 @@ from .knee_suite import (
     LIMITS,
     OBJECTIVE_TERMS,
     SUITE_CONSTRAINTS,
+    TERM_DISPLAY,
     KneeSuiteSettings,
     SuiteResult,
     knee_suite,
@@ -1069,6 +1071,81 @@ class KneeProblem(Problem):
                 return pop.f, self.constraint_set.evaluate(pop, pop.n)
             pop.suite = self.knee_suite(X)
             return self._objective_of(pop), self.constraint_set.evaluate(pop, pop.n)
+
+    def evaluate_terms(self, X: ArrayLike, terms: Sequence[str]) -> tuple[
+            NDArray[np.float64], Evaluation]:
+        """Several objective terms of a population at once, for a multi-objective search.
+
+        Parameters
+        ----------
+        X : array_like (n, dim)
+            Designs.
+        terms : sequence of str
+            Terms of :data:`~mechsynth.problems.knee_suite.OBJECTIVE_TERMS`, each
+            minimised in its own unit (``polode``: eq. 18 summed over the six
+            points, mm²; ``stability``: −least α, mm; …).
+
+        Returns
+        -------
+        F : ndarray (n, len(terms))
+            The terms; +inf where a term cannot be computed (never a NaN that wins).
+        evaluation : Evaluation
+            The constraint block of :meth:`evaluate` (its ``f`` is this problem's
+            own objective), from the same kinematics.
+        """
+        terms = list(terms)
+        bad = [t for t in terms if t not in OBJECTIVE_TERMS]
+        if bad or not terms:
+            raise ValueError(f"knee: objective term(s) {bad or terms!r} unknown; allowed: "
+                             f"{', '.join(OBJECTIVE_TERMS)}")
+        if "toe_clearance" in terms and self.suite.gait is None:
+            raise ValueError("knee: objective term 'toe_clearance' needs suite.gait "
+                             "(a hip/knee trajectory, e.g. \"schwartz2008\")")
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        if X.shape[1] != self.dim:
+            raise DesignError(f"{self.name}: a design has {self.dim} variables, "
+                              f"got {X.shape[1]}")
+        need_suite = self.suite_active or any(t != "polode" for t in terms)
+        Fs, fs, gs = [], [], []
+        for i in range(0, max(X.shape[0], 1), self.chunk_size):
+            Xc = X[i: i + self.chunk_size]
+            with np.errstate(**_QUIET):
+                pop = _Population(self, Xc)
+                if need_suite:
+                    pop.suite = self.knee_suite(Xc)
+                cols = [pop.f if t == "polode" else _objective_term(pop.suite, t)
+                        for t in terms]
+                Fs.append(np.column_stack(cols) if cols else np.zeros((pop.n, 0)))
+                fs.append(self._objective_of(pop) if need_suite else pop.f)
+                gs.append(self.constraint_set.evaluate(pop, pop.n))
+        F = np.concatenate(Fs)
+        F = np.where(np.isfinite(F), F, np.inf)
+        return F, Evaluation(np.concatenate(fs), np.concatenate(gs), self.imaginary_mask)
+
+    @staticmethod
+    def term_label(term: str) -> str:
+        """What a designer calls an objective term (:data:`~.knee_suite.TERM_DISPLAY`)."""
+        return TERM_DISPLAY[term][0]
+
+    @staticmethod
+    def term_unit(term: str) -> str:
+        """The unit of :meth:`term_value`."""
+        return TERM_DISPLAY[term][1]
+
+    @staticmethod
+    def term_sense(term: str) -> str:
+        """``"lower"`` or ``"higher"``: which way :meth:`term_value` is better."""
+        return TERM_DISPLAY[term][3]
+
+    def term_value(self, term: str, value: float) -> float:
+        """An objective term's value as a designer reads it: the polode's RMS distance
+        ``sqrt(Σ|ICR − P_d|² / 6)`` (mm), α, margins, flexion and gains with their
+        own sign (higher is better), the system height as it is; NaN if not finite."""
+        if not math.isfinite(value):
+            return math.nan
+        if term == "polode":
+            return math.sqrt(max(value, 0.0) / len(self.targets))
+        return TERM_DISPLAY[term][2] * value
 
     # --------------------------------------------------------------- report
     def _design(self, x: ArrayLike) -> NDArray[np.float64]:

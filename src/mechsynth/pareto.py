@@ -1,0 +1,583 @@
+"""The knee designer's trade-offs as a Pareto set: ``mechsynth front knee --objectives A,B,C``.
+
+A prosthetist does not want the knee whose instant centre passes Radcliffe's
+polode best, nor the most stable one, but to see what each buys of the other.
+:func:`trace_pareto` searches the knee problem (seed 000's constraints, and any
+knee-suite constraints the settings add) for the designs that no other design
+beats in every one of two or more objective terms
+(:data:`~mechsynth.problems.knee_suite.OBJECTIVE_TERMS`: ``polode``,
+``stability``, ``zone``, ``flexion``, ``clearance``, ``toe_clearance``,
+``height``), with :class:`~mechsynth.algorithms.gde3.GDE3` under the same
+comparison rule that decides feasibility in a single-objective run.
+
+Anchors
+-------
+The knee's feasible set is thin: the flexions at points 1 and 6 and the
+inactive joints are equalities to 1e-4 (eqs. 9–14), and a multi-objective
+search from random designs spends its whole budget without meeting them
+(measured: 60,000 evaluations from random designs, and three 10,000-evaluation
+single-term lshade runs, found no feasible design).  So with ``anchors=True``
+(default) the search starts from designs that meet them:
+
+1. a *feasibility anchor*: one :class:`~mechsynth.algorithms.lshade.LShade` run
+   of ``feasibility_evaluations`` (default :data:`DEFAULT_FEASIBILITY_EVALUATIONS`)
+   on the problem's own objective (seed 000's polode, cheap to evaluate: no
+   flexion sweep); measured on seeds 1–3 at 100,000 evaluations: feasible in
+   all three, 2.3 s each;
+2. one *term anchor* per objective term other than ``polode``: an lshade run
+   with that term alone as the objective, the same constraints, its initial
+   population holding the feasibility anchor, on an equal share
+   ``anchor_share`` of ``max_evaluations``;
+3. the multi-objective search (:class:`~mechsynth.algorithms.gde3.GDE3`, Deb's
+   rule, so that a seeded feasible design is never replaced by an infeasible
+   one) from a population holding every anchor, on the rest of the budget.
+
+The anchors' results are recorded (``anchors`` in ``pareto.json``); their
+designs compete like any other, so a dominated anchor is not reported.  How
+wide a front this finds depends on the linkage: on the four-bar knee
+(``formulation = "fourbar"``, inequality constraints only) the search spreads
+over the whole trade-off; on the Watt I the feasible designs it finds around
+an anchor are few (README, "A knee a prosthetist would fit").
+
+Files (in ``out_dir/pareto/``)
+------------------------------
+``P001.json`` …
+    One re-evaluable ``result.json`` layout per design of the front (sorted by
+    the first objective), with a ``pareto`` block (its objective terms, the
+    values as a designer reads them, the ``evaluate`` command that reproduces
+    it): ``mechsynth evaluate knee --design out/pareto/P001.json`` and
+    ``mechsynth report out/pareto/P001.json`` work on it.
+``pareto.json``, ``pareto.csv``, ``pareto.md``, ``pareto.png``
+    The summary (settings, seed, version, anchors, every point), a table, a
+    Markdown report and the picture: every pair of objectives as a scatter,
+    the front's points coloured by the last objective, the anchors marked.
+
+All files are written atomically, after the search; the output folder is
+created and probed before it.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+import os
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from .errors import UserError
+
+__all__ = [
+    "DEFAULT_ANCHOR_SHARE",
+    "DEFAULT_FEASIBILITY_EVALUATIONS",
+    "DEFAULT_PARETO_EVALUATIONS",
+    "PARETO_PROBLEMS",
+    "ParetoPoint",
+    "ParetoResult",
+    "TermsView",
+    "trace_pareto",
+]
+
+PARETO_PROBLEMS = ("knee",)
+#: the whole budget of one ``front --objectives`` run (anchors and search).
+DEFAULT_PARETO_EVALUATIONS = 120_000
+#: share of the budget that goes to the single-term anchor runs.
+DEFAULT_ANCHOR_SHARE = 0.3
+#: budget of the feasibility anchor (the problem's own, cheap objective).
+DEFAULT_FEASIBILITY_EVALUATIONS = 150_000
+SCHEMA = "mechsynth-pareto/1"
+
+
+class TermsView:
+    """The view of a problem that a multi-objective algorithm sees: bounds and term arrays.
+
+    Parameters
+    ----------
+    problem : KneeProblem
+        Any problem with ``evaluate_terms(X, terms)``.
+    terms : sequence of str
+        The objective terms, in order (the columns of ``F``).
+    """
+
+    def __init__(self, problem: Any, terms: Sequence[str]) -> None:
+        self.problem = problem
+        self.terms = tuple(terms)
+        self.lower = problem.lower
+        self.upper = problem.upper
+        self.periodic = getattr(problem, "periodic", None)
+
+    def evaluate_objectives(self, X: Any) -> tuple[Any, Any]:
+        """``(F, Evaluation)`` of a population (see ``KneeProblem.evaluate_terms``)."""
+        return self.problem.evaluate_terms(X, self.terms)
+
+
+@dataclass
+class ParetoPoint:
+    """One design of the front."""
+
+    index: int
+    design: dict[str, float]
+    terms: dict[str, float]
+    shown: dict[str, float]
+    file: Path
+    dominated_anchor: list[str] = field(default_factory=list)
+
+    def evaluate_command(self) -> str:
+        return f"mechsynth evaluate knee --design {self.file.as_posix()}"
+
+
+@dataclass
+class ParetoResult:
+    """A traced Pareto set and what produced it."""
+
+    problem: str
+    objectives: list[str]
+    seed: int
+    points: list[ParetoPoint]
+    out_dir: Path
+    algorithm_settings: dict[str, Any]
+    problem_settings: dict[str, Any]
+    anchors: list[dict[str, Any]]
+    evaluations: int
+    generations: int
+    wall_time: float
+    feasible: bool
+    message: str
+    #: where the files went (``out_dir/pareto``, or a numbered sibling when that
+    #: already holds a front: ``note`` says so)
+    pareto_dir: Path = Path("out/pareto")
+    note: str | None = None
+    files: dict[str, Path] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        import mechsynth
+
+        from .run import jsonable
+
+        return jsonable({
+            "schema": SCHEMA,
+            "version": mechsynth.__version__,
+            "problem": self.problem,
+            "objectives": self.objectives,
+            "seed": self.seed,
+            "algorithm_settings": self.algorithm_settings,
+            "problem_settings": self.problem_settings,
+            "anchors": self.anchors,
+            "evaluations": self.evaluations,
+            "generations": self.generations,
+            "wall_time": self.wall_time,
+            "feasible": self.feasible,
+            "message": self.message,
+            "points": [{"index": p.index, "file": p.file.name, "terms": p.terms,
+                        "shown": p.shown, "design": p.design} for p in self.points],
+        })
+
+
+def _check_objectives(objectives: Sequence[str] | str) -> list[str]:
+    from .problems.knee_suite import OBJECTIVE_TERMS
+
+    if isinstance(objectives, str):
+        objectives = [o.strip() for o in objectives.split(",") if o.strip()]
+    obj = list(objectives)
+    bad = [o for o in obj if o not in OBJECTIVE_TERMS]
+    if bad:
+        raise UserError(f"--objectives: unknown term {bad[0]!r}; allowed: "
+                        f"{', '.join(OBJECTIVE_TERMS)}")
+    if len(obj) < 2:
+        raise UserError(f"--objectives: a front needs at least two terms, got {obj!r} "
+                        f"(allowed: {', '.join(OBJECTIVE_TERMS)})")
+    if len(set(obj)) != len(obj):
+        raise UserError(f"--objectives: a term is named twice in {obj!r}")
+    return obj
+
+
+def trace_pareto(
+    objectives: Sequence[str] | str,
+    *,
+    problem: str = "knee",
+    problem_settings: Mapping[str, Any] | None = None,
+    seed: int = 1,
+    max_evaluations: int | None = None,
+    pop_size: int | None = None,
+    anchors: bool = True,
+    anchor_share: float = DEFAULT_ANCHOR_SHARE,
+    feasibility_evaluations: int = DEFAULT_FEASIBILITY_EVALUATIONS,
+    out_dir: str | os.PathLike[str] = "out",
+    progress: Callable[[dict[str, Any]], None] | None = None,
+    plot: bool = True,
+) -> ParetoResult:
+    """Search the knee for its Pareto set in ``objectives`` and write it.
+
+    Parameters
+    ----------
+    objectives : sequence of str or str
+        Two or more distinct terms of
+        :data:`~mechsynth.problems.knee_suite.OBJECTIVE_TERMS` (or one
+        comma-separated string), each minimised in its own unit.
+    problem : str
+        Only ``"knee"``.
+    problem_settings : mapping, optional
+        :class:`~mechsynth.problems.knee.KneeProblem` settings (bounds, suite,
+        suite constraints; not ``objective``, which the front replaces).  With
+        ``toe_clearance`` among the objectives and no ``suite.gait``, the
+        normative ``"schwartz2008"`` trajectory is used (and recorded).
+    seed : int
+        Root of every random stream (anchors and search): the same seed and
+        settings give the same files.
+    max_evaluations : int, optional
+        The budget of the term anchors and the search, whose evaluations
+        compute every term (:data:`DEFAULT_PARETO_EVALUATIONS`).
+    pop_size : int, optional
+        The multi-objective population (GDE3's default otherwise).
+    anchors : bool
+        Start from one single-objective run per term (see the module docstring).
+    anchor_share : float
+        Share of ``max_evaluations`` for the term anchors (0 < share < 1).
+    feasibility_evaluations : int
+        Budget of the feasibility anchor (evaluations of the problem's own
+        objective, not counted in ``max_evaluations``).
+    out_dir : path
+        Files go to ``out_dir/pareto/``.
+    progress : callable, optional
+        Called with event dicts: ``{"event": "anchor", "term", "index", "of"}``,
+        ``{"event": "gen", **algorithm progress}``, ``{"event": "search"}``.
+    plot : bool
+        Write ``pareto.png``.
+
+    Returns
+    -------
+    ParetoResult
+
+    Raises
+    ------
+    UserError
+        On bad input (problem, terms, settings, budget, an unwritable folder).
+    """
+    import numpy as np
+
+    from .algorithms.base import Termination
+    from .algorithms.gde3 import GDE3
+    from .algorithms.lshade import LShade
+    from .outputs import prepare_output_dir
+    from .problems import get_problem
+    from .run import jsonable
+
+    if problem not in PARETO_PROBLEMS:
+        raise UserError(f"a Pareto front over objective terms can be traced for problem(s) "
+                        f"{', '.join(PARETO_PROBLEMS)} only, not {problem!r}")
+    obj = _check_objectives(objectives)
+    budget = DEFAULT_PARETO_EVALUATIONS if max_evaluations is None else max_evaluations
+    if isinstance(budget, bool) or not isinstance(budget, int | np.integer) or budget < 1:
+        raise UserError(f"--max-evals: need a positive integer, got {max_evaluations!r}")
+    if not (isinstance(anchor_share, int | float) and 0.0 < anchor_share < 1.0):
+        raise UserError(f"anchor share must lie strictly between 0 and 1, got {anchor_share!r}")
+    psettings = dict(problem_settings or {})
+    if "objective" in psettings:
+        raise UserError("problem setting 'objective' is set by the front (--objectives)")
+    if "toe_clearance" in obj:
+        suite = dict(psettings.get("suite") or {})
+        suite.setdefault("gait", "schwartz2008")
+        psettings["suite"] = suite
+    try:
+        prob = get_problem(problem, **psettings)
+    except (TypeError, ValueError) as e:
+        raise UserError(f"problem '{problem}': {e}") from None
+    out = prepare_output_dir(Path(out_dir) / "pareto", marker="pareto.json")
+    emit = progress or (lambda e: None)
+    t0 = time.perf_counter()
+    root = np.random.SeedSequence(seed)
+    ss_anchor, ss_search = root.spawn(2)
+    view = TermsView(prob, obj)
+
+    anchor_rows: list[dict[str, Any]] = []
+    x0 = None
+    used = 0
+    cheap = 0
+    if anchors:
+        if isinstance(feasibility_evaluations, bool) or not isinstance(
+                feasibility_evaluations, int | np.integer) or feasibility_evaluations < 1_000:
+            raise UserError("feasibility anchor: need at least 1000 evaluations, got "
+                            f"{feasibility_evaluations!r}")
+        terms = [t for t in obj if t != "polode"]
+        each = int(budget * anchor_share) // max(len(terms), 1)
+        if terms and each < 2_000:
+            raise UserError(f"--max-evals {budget}: the term anchors would get {each} "
+                            "evaluations each (at least 2000); raise --max-evals or use "
+                            "--no-anchors")
+        streams = ss_anchor.spawn(len(terms) + 1)
+        emit({"event": "anchor", "term": "feasibility (the problem's own objective)",
+              "index": 0, "of": len(terms) + 1})
+        alg = LShade(max_evaluations=int(feasibility_evaluations))
+        res0 = alg.minimize(prob, seed=streams[0], callback=lambda info: emit(
+            {"event": "gen", **info}) and None)
+        cheap = int(res0.nfev)
+        rows = [("feasibility", res0, alg, cheap)]
+        xs = [res0.x]
+        for i, term in enumerate(terms):
+            emit({"event": "anchor", "term": term, "index": i + 1, "of": len(terms) + 1})
+            sprob = get_problem(problem, **{**psettings, "objective": term})
+            alg = LShade(max_evaluations=each)
+            res = alg.minimize(sprob, seed=streams[i + 1], x0=res0.x[None, :],
+                               callback=lambda info: emit({"event": "gen", **info}) and None)
+            xs.append(res.x)
+            used += int(res.nfev)
+            rows.append((term, res, alg, int(res.nfev)))
+        X_a = np.array(xs)
+        F_a, ev_a = view.evaluate_objectives(X_a)
+        used += X_a.shape[0]
+        for (term, res, alg, nfev), f, feas in zip(rows, F_a, ev_a.feasible, strict=True):
+            anchor_rows.append({
+                "term": term, "evaluations": nfev, "feasible": bool(feas),
+                "terms": dict(zip(obj, (float(v) for v in f), strict=True)),
+                "design": prob.design_dict(res.x), "message": res.message,
+                "algorithm_settings": alg.settings(),
+            })
+        x0 = X_a
+    emit({"event": "search"})
+    settings: dict[str, Any] = {"rule": "deb"}
+    if pop_size is not None:
+        settings["pop_size"] = int(pop_size)
+    try:
+        mo = GDE3(**settings)
+    except (TypeError, ValueError) as e:
+        raise UserError(f"gde3: {e}") from None
+    left = budget - used
+    if left < 1:
+        raise UserError(f"--max-evals {budget}: nothing left for the search after the anchors")
+    res = mo.minimize(view, Termination(max_evaluations=left), seed=ss_search,
+                      callback=lambda info: emit({"event": "gen", **info}) and None, x0=x0)
+    feasible = bool(res.evaluation.feasible.all()) and res.X.shape[0] > 0
+    order = np.lexsort(tuple(res.F[:, k] for k in reversed(range(len(obj)))))
+    X, F = res.X[order], res.F[order]
+    # drop exact duplicates (the same design twice in the archive)
+    keep = np.ones(X.shape[0], dtype=bool)
+    _, first = np.unique(X, axis=0, return_index=True)
+    keep[:] = False
+    keep[np.sort(first)] = True
+    X, F = X[keep], F[keep]
+
+    pdir = out.path
+    points = []
+    for i, (x, f) in enumerate(zip(X, F, strict=True)):
+        terms = dict(zip(obj, (float(v) for v in f), strict=True))
+        shown = {t: prob.term_value(t, v) for t, v in terms.items()}
+        points.append(ParetoPoint(i + 1, prob.design_dict(x), terms, shown,
+                                  pdir / f"P{i + 1:03d}.json"))
+    for a in anchor_rows:
+        a["shown"] = {t: prob.term_value(t, v) for t, v in a["terms"].items()}
+    result = ParetoResult(
+        problem=problem, objectives=obj, seed=int(seed), points=points, out_dir=Path(out_dir),
+        algorithm_settings={"search": mo.settings(), "anchors": bool(anchors),
+                            "anchor_share": float(anchor_share) if anchors else 0.0,
+                            "feasibility_evaluations": cheap,
+                            "max_evaluations": int(budget)},
+        problem_settings=jsonable(prob.settings()), anchors=anchor_rows,
+        evaluations=cheap + used + int(res.nfev), generations=int(res.nit),
+        wall_time=time.perf_counter() - t0, feasible=feasible, message=res.message,
+        pareto_dir=pdir, note=out.note,
+    )
+    _write(result, prob, X, mo, ss_search, res, pdir, plot)
+    return result
+
+
+# ------------------------------------------------------------------- outputs
+def _atomic(path: Path, data: bytes) -> None:
+    from .front import _atomic_bytes
+
+    _atomic_bytes(path, data)
+
+
+def _write(result: ParetoResult, prob: Any, X: Any, mo: Any, ss: Any, res: Any, pdir: Path,
+           plot: bool) -> None:
+    import json
+
+    import numpy as np
+
+    from .algorithms.base import OptimizeResult
+    from .run import jsonable, result_from
+
+    pdir.mkdir(parents=True, exist_ok=True)
+    for p, x in zip(result.points, X, strict=True):
+        ev = prob.evaluate(x[None, :])
+        one = OptimizeResult(x=np.asarray(x, dtype=float), f=float(ev.f[0]),
+                             feasible=bool(ev.feasible[0]), evaluation=ev,
+                             population=x[None, :], population_evaluation=ev,
+                             nfev=int(res.nfev), nit=int(res.nit),
+                             message=f"point {p.index} of the Pareto set in "
+                                     f"{', '.join(result.objectives)}",
+                             history=[], wall_time=float(res.wall_time), extra={})
+        data = result_from(prob, mo, ss, one).to_dict()
+        data["pareto"] = jsonable({
+            "schema": SCHEMA, "index": p.index, "of": len(result.points),
+            "objectives": result.objectives, "terms": p.terms, "shown": p.shown,
+            "evaluate_command": p.evaluate_command(),
+        })
+        _atomic(p.file, json.dumps(data, indent=1).encode())
+    files = {"json": pdir / "pareto.json", "csv": pdir / "pareto.csv",
+             "md": pdir / "pareto.md"}
+    _atomic(files["csv"], _csv(result, prob).encode())
+    _atomic(files["md"], _markdown(result, prob).encode())
+    if plot:
+        files["png"] = pdir / "pareto.png"
+        plot_pareto(result, prob, files["png"])
+    result.files = files
+    _atomic(files["json"], json.dumps(result.to_dict(), indent=1).encode())
+
+
+def _labels(prob: Any, terms: Sequence[str]) -> list[str]:
+    return [f"{prob.term_label(t)} [{prob.term_unit(t)}]" for t in terms]
+
+
+def _csv(result: ParetoResult, prob: Any) -> str:
+    out = io.StringIO()
+    w = csv.writer(out, lineterminator="\n")
+    names = list(result.points[0].design) if result.points else []
+    w.writerow(["point", *_labels(prob, result.objectives),
+                *(f"term {t}" for t in result.objectives), *names, "file"])
+    for p in result.points:
+        w.writerow([p.index, *(_num(p.shown[t]) for t in result.objectives),
+                    *(repr(p.terms[t]) for t in result.objectives),
+                    *(repr(p.design[n]) for n in names), p.file.name])
+    return out.getvalue()
+
+
+def _num(v: float) -> str:
+    return f"{v:.6g}" if math.isfinite(v) else ""
+
+
+def _markdown(result: ParetoResult, prob: Any) -> str:
+    out = io.StringIO()
+    w = out.write
+    obj = result.objectives
+    a = result.algorithm_settings
+    w(f"# {result.problem}: Pareto set in {', '.join(obj)}\n\n")
+    how = (f"anchors: a feasibility run of {a['feasibility_evaluations']} evaluations of "
+           f"the problem's own objective, one lshade run per other term on "
+           f"{a['anchor_share']:.0%} of the rest, then " if a["anchors"] else "")
+    senses = ", ".join(f"{prob.term_label(t)} ({prob.term_sense(t)} is better)" for t in obj)
+    w(f"{len(result.points)} design(s) that no other design found beats in every objective "
+      f"({senses}), under the problem's constraints; seed {result.seed}, "
+      f"{result.evaluations} evaluations ({how}{a['search'].get('algorithm', 'gde3')}), "
+      f"{result.wall_time:.1f} s, mechsynth {result.to_dict()['version']}.\n\n")
+    if not result.feasible:
+        w("**No feasible design was found**: the rows below are the least-violating "
+          "designs, not a front.\n\n")
+    w("| point | " + " | ".join(_labels(prob, obj)) + " | file |\n")
+    w("|---:|" + "---:|" * len(obj) + "---|\n")
+    for p in result.points:
+        w(f"| {p.index} | " + " | ".join(_num(p.shown[t]) for t in obj)
+          + f" | {p.file.name} |\n")
+    if result.anchors:
+        w("\nAnchors (each term optimised alone, the same constraints):\n\n")
+        w("| anchor | feasible | " + " | ".join(_labels(prob, obj)) + " |\n")
+        w("|---|---|" + "---:|" * len(obj) + "\n")
+        for an in result.anchors:
+            w(f"| {an['term']} | {'yes' if an['feasible'] else 'NO'} | "
+              + " | ".join(_num(an["shown"][t]) for t in obj) + " |\n")
+    w("\nRe-evaluate a point (its file carries the problem settings):\n\n")
+    for p in result.points[:3]:
+        w(f"    {p.evaluate_command()}\n")
+    return out.getvalue()
+
+
+def _limits(V: Any, A: Any) -> Any:
+    """Axis limits per objective: the 5–95 % range of the front, widened to show the
+    anchors unless one lies more than that range again beyond it (a design that
+    optimises one term alone can be metres off in another)."""
+    import numpy as np
+
+    k = V.shape[1] if V.size else A.shape[1]
+    out = np.zeros((k, 2))
+    for c in range(k):
+        v = V[:, c][np.isfinite(V[:, c])] if V.size else np.zeros(0)
+        a = A[:, c][np.isfinite(A[:, c])] if A.size else np.zeros(0)
+        if v.size:
+            lo, hi = np.quantile(v, [0.05, 0.95]) if v.size >= 20 else (v.min(), v.max())
+        elif a.size:
+            lo, hi = a.min(), a.max()
+        else:
+            lo, hi = 0.0, 1.0
+        span = max(hi - lo, 1e-9 * max(abs(lo), abs(hi), 1.0))
+        both = np.concatenate([v, a])
+        lo2 = max(both.min(), lo - span) if both.size else lo
+        hi2 = min(both.max(), hi + span) if both.size else hi
+        pad = 0.06 * max(hi2 - lo2, span)
+        out[c] = lo2 - pad, hi2 + pad
+    return out
+
+
+def plot_pareto(result: ParetoResult, prob: Any, path: str | os.PathLike[str]) -> None:
+    """Every pair of objectives as a scatter (as a designer reads them), anchors marked.
+
+    With two objectives one panel; with k > 2 the k(k−1)/2 pairs, the points
+    coloured by the last objective so that a third dimension stays visible.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    obj = result.objectives
+    k = len(obj)
+    pairs = [(i, j) for i in range(k) for j in range(i + 1, k)]
+    n = len(pairs)
+    cols = min(n, 3)
+    rows = math.ceil(n / cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols + (1.0 if k > 2 else 0),
+                                                  3.8 * rows), dpi=110, squeeze=False)
+    V = np.array([[p.shown[t] for t in obj] for p in result.points], dtype=float).reshape(-1, k)
+    A = np.array([[a["shown"][t] for t in obj] for a in result.anchors],
+                 dtype=float).reshape(-1, k)
+    labels = _labels(prob, obj)
+    lims = _limits(V, A)
+    off = 0
+    if V.size:
+        inside = np.all((V >= lims[:, 0]) & (V <= lims[:, 1]), axis=1)
+        off = int((~inside).sum())
+        V = np.clip(V, lims[:, 0], lims[:, 1])
+    if A.size:
+        A = np.clip(A, lims[:, 0], lims[:, 1])
+    try:
+        sc = None
+        for ax, (i, j) in zip(axes.flat, pairs, strict=False):
+            ax.set_xlim(*lims[i])
+            ax.set_ylim(*lims[j])
+            if V.size:
+                if k > 2:
+                    sc = ax.scatter(V[:, i], V[:, j], c=V[:, -1], cmap="viridis", s=22,
+                                    edgecolors="0.2", linewidths=0.4, zorder=3)
+                else:
+                    o = np.argsort(V[:, i])
+                    ax.plot(V[o, i], V[o, j], "-o", color="tab:blue", ms=4, lw=0.8,
+                            label="Pareto set", zorder=3)
+            if A.size:
+                ax.scatter(A[:, i], A[:, j], marker="*", s=110, color="tab:red",
+                           edgecolors="k", linewidths=0.5, zorder=4, label="anchors")
+                for an, (u, v) in zip(result.anchors, A[:, [i, j]], strict=True):
+                    ax.annotate(f"{an['term']} anchor", (u, v), textcoords="offset points",
+                                xytext=(5, 5), fontsize=7, color="tab:red")
+            ax.set_xlabel(labels[i], fontsize=8)
+            ax.set_ylabel(labels[j], fontsize=8)
+            ax.tick_params(labelsize=7)
+            ax.grid(alpha=0.3)
+            if not V.size:
+                ax.text(0.5, 0.5, "no design", transform=ax.transAxes, ha="center")
+        for ax in list(axes.flat)[n:]:
+            ax.set_visible(False)
+        axes.flat[0].legend(fontsize=7, loc="best")
+        if sc is not None:
+            cb = fig.colorbar(sc, ax=list(axes.flat)[:n], shrink=0.9)
+            cb.set_label(labels[-1], fontsize=8)
+        senses = ", ".join(f"{prob.term_label(t)}: {prob.term_sense(t)}" for t in obj)
+        clip = (f"; {off} design(s) beyond the axes drawn at their edge" if off else "")
+        fig.suptitle(f"{result.problem}: {len(result.points)} Pareto designs "
+                     f"(seed {result.seed}); better is {senses}{clip}", fontsize=9)
+        buf = io.BytesIO()
+        fig.savefig(buf, format="png", bbox_inches="tight")
+        _atomic(Path(path), buf.getvalue())
+    finally:
+        plt.close(fig)
