@@ -976,50 +976,151 @@ def animate_cmd(result_file: str, out: str | None, n_frames: int, fps: int) -> N
 def _result_problem(result_file: str) -> tuple[dict[str, Any], Problem, Any]:
     """A result file's data, its problem rebuilt from its settings, and its design vector."""
     data = _read_json(result_file)
-    if not isinstance(data, dict) or not isinstance(data.get("problem"), str) \
-            or not isinstance(data.get("design"), dict):
-        raise UserError(f"{result_file}: not a mechsynth result (no 'problem' and 'design')")
-    name = data["problem"]
-    if name not in PROBLEMS:
-        raise UserError(f"{result_file}: unknown problem '{name}'; known problems: "
-                        f"{', '.join(sorted(PROBLEMS))}")
-    settings = data.get("problem_settings") or {}
-    if not isinstance(settings, dict):
-        raise UserError(f"{result_file}: 'problem_settings' must be an object")
-    try:
-        problem = build_problem(name, **settings)
-    except UserError as e:
-        raise UserError(f"{result_file}: {e}") from None
-    x = problem.design_vector(design_from(result_file, data, problem), where=result_file)
+    problem, x = problem_of_result(data, result_file)
     return data, problem, x
 
 
-@cli.command("report")
-@click.argument("result_file", metavar="RESULT.json")
-@click.option("--out", type=click.Path(dir_okay=False),
-              help="HTML file to write (default: RESULT.html beside RESULT.json).")
-@click.option("--frames", "n_frames", type=click.IntRange(8, 3600), default=180,
-              show_default=True, help="Inputs over one cycle the slider steps through.")
-def report_cmd(result_file: str, out: str | None, n_frames: int) -> None:
-    """One self-contained interactive HTML report of a result (opens from disk, no network).
+def problem_of_result(data: Any, where: str) -> tuple[Problem, Any]:
+    """The problem of a ``result.json``-layout object, rebuilt from its settings, and its design.
 
-    The linkage at an input chosen with a slider (play, pause, speed), its
-    tracked point's full-cycle curve, the targets with their errors, and the
-    tables: design, metrics, precision points, constraints, convergence history,
-    provenance.
+    Parameters
+    ----------
+    data : object
+        A parsed result (a ``result.json``, a front's ``L80.json``, a Pareto
+        ``P001.json``, a study run's stored result).
+    where : str
+        What it is, for messages (a file name, ``run 7 of runs.sqlite``).
+
+    Returns
+    -------
+    tuple
+        The problem and the design vector.
+
+    Raises
+    ------
+    UserError
+        If it is not a result, names an unknown problem or holds bad settings.
+    """
+    if not isinstance(data, dict) or not isinstance(data.get("problem"), str) \
+            or not isinstance(data.get("design"), dict):
+        raise UserError(f"{where}: not a mechsynth result (no 'problem' and 'design')")
+    name = data["problem"]
+    if name not in PROBLEMS:
+        raise UserError(f"{where}: unknown problem '{name}'; known problems: "
+                        f"{', '.join(sorted(PROBLEMS))}")
+    settings = data.get("problem_settings") or {}
+    if not isinstance(settings, dict):
+        raise UserError(f"{where}: 'problem_settings' must be an object")
+    try:
+        problem = build_problem(name, **settings)
+    except UserError as e:
+        raise UserError(f"{where}: {e}") from None
+    x = problem.design_vector(design_from(where, data, problem), where=where)
+    return problem, x
+
+
+#: the first bytes of every SQLite database file
+_SQLITE_MAGIC = b"SQLite format 3\x00"
+_REPORT_ALLOWED = ("allowed: a result (RESULT.json), a study store (runs.sqlite, or the study's "
+                   "folder), or a folder written by `mechsynth front knee` (front.json) or "
+                   "`front knee --objectives` (pareto.json)")
+
+
+def _report_source(path: str) -> tuple[str, Path]:
+    """What ``mechsynth report PATH`` was given (result, study, front or pareto) and where.
+
+    A study's folder stands for its ``runs.sqlite``; a ``front.json`` or
+    ``pareto.json`` for its folder.
+    """
+    from .report.html_collections import folder_kind
+
+    p = Path(path)
+    if p.is_file() and p.name in ("front.json", "pareto.json"):
+        p = p.parent
+    if p.is_dir():
+        kind = folder_kind(p)
+        if kind is None:
+            raise UserError(f"{path}: a folder with neither front.json, pareto.json nor "
+                            f"runs.sqlite; {_REPORT_ALLOWED}")
+        return kind, (p / "runs.sqlite" if kind == "study" else p)
+    if not p.exists():
+        raise UserError(f"{path}: no such file or folder; {_REPORT_ALLOWED}")
+    try:
+        with p.open("rb") as fh:
+            head = fh.read(len(_SQLITE_MAGIC))
+    except OSError as e:
+        raise UserError(f"{path}: cannot read it ({e.strerror})") from None
+    if head == _SQLITE_MAGIC:
+        return "study", p
+    if p.suffix.lower() in (".sqlite", ".sqlite3", ".db"):
+        raise UserError(f"{path}: not an SQLite database; {_REPORT_ALLOWED}")
+    if p.suffix.lower() != ".json" and head.lstrip()[:1] not in (b"{", b""):
+        raise UserError(f"{path}: neither a JSON result nor an SQLite study store; "
+                        f"{_REPORT_ALLOWED}")
+    return "result", p
+
+
+@cli.command("report")
+@click.argument("source", metavar="PATH")
+@click.option("--out", type=click.Path(dir_okay=False),
+              help="HTML file to write (default: RESULT.html beside RESULT.json, runs.html "
+                   "beside a study's runs.sqlite, report.html inside a front's folder).")
+@click.option("--frames", "n_frames", type=click.IntRange(8, 3600), default=None,
+              help="Inputs over one cycle the slider steps through (default: 180 for a result; "
+                   "60 for each design of a study or a front, to keep the page small).")
+def report_cmd(source: str, out: str | None, n_frames: int | None) -> None:
+    """One self-contained interactive HTML report (opens from disk, no network).
+
+    \b
+    PATH is one of
+      RESULT.json      a result: the linkage at an input chosen with a slider (play,
+                       pause, speed), its tracked point's full-cycle curve, the targets
+                       with their errors, and the tables: design, metrics, precision
+                       points, constraints, convergence history, provenance
+      runs.sqlite      a study's store (or its folder): per-cell statistics and box
+                       plots of the final objective, every run clickable to its design
+      OUT/front        a size front (front.json): best RMS against L, each point
+                       clickable to its design's drawing
+      OUT/pareto       a Pareto set (pareto.json): two objective terms as a scatter (a
+                       select per axis with three or more), each point clickable
     """
     from .outputs import check_output_file
-    from .report.html import write_html
 
-    data, problem, x = _result_problem(result_file)
-    if not isinstance(data.get("report"), dict):
-        raise UserError(f"{result_file}: not a mechsynth result (no 'report' object)")
-    page = Path(out) if out else Path(result_file).with_suffix(".html")
-    check_output_file(page, "--out" if out else "the report")
+    kind, src = _report_source(source)
     t0 = time.perf_counter()
-    write_html(data, problem.cycle(x, n_frames=n_frames), page)
-    click.echo(f"wrote {page} ({page.stat().st_size / 1e3:.0f} kB, "
-               f"{time.perf_counter() - t0:.2f} s)")
+    if kind == "result":
+        from .report.html import write_html
+
+        data, problem, x = _result_problem(source)
+        if not isinstance(data.get("report"), dict):
+            raise UserError(f"{source}: not a mechsynth result (no 'report' object)")
+        page = Path(out) if out else Path(source).with_suffix(".html")
+        check_output_file(page, "--out" if out else "the report")
+        write_html(data, problem.cycle(x, n_frames=n_frames or 180), page)
+        click.echo(f"wrote {page} ({page.stat().st_size / 1e3:.0f} kB, "
+                   f"{time.perf_counter() - t0:.2f} s)")
+        return
+    from .report.html_collections import DEFAULT_FRAMES, write_collection_html
+
+    if out:
+        page = Path(out)
+    elif kind == "study":
+        page = src.with_suffix(".html")
+    else:
+        page = src / "report.html"
+    check_output_file(page, "--out" if out else "the report")
+    frames = n_frames or DEFAULT_FRAMES
+    data = write_collection_html(kind, src, page, frames)
+    if kind == "study":
+        what = (f"study {data['study']['name']}: {len(data['runs'])} run(s) in "
+                f"{len(data['cells'])} cell(s)")
+    elif kind == "front":
+        what = f"size front: {len(data['points'])} bound(s)"
+    else:
+        what = f"Pareto set: {len(data['points'])} design(s)"
+    drawn = sum(1 for d in data["designs"].values() if d.get("drawing"))
+    click.echo(f"wrote {page} ({what}, {drawn} drawn at {frames} inputs; "
+               f"{page.stat().st_size / 1e3:.0f} kB, {time.perf_counter() - t0:.2f} s)")
 
 
 def _register_optional() -> None:

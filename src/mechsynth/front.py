@@ -53,6 +53,9 @@ Files (in ``out_dir/front/``)
     block: ``L``, ``pivot_box``, ``source``, per-seed summaries, wall time and
     the ``key`` that ``resume`` compares.  Written atomically as soon as that
     ``L`` finishes.
+``front.json``
+    :meth:`FrontResult.to_dict`: the settings and one row per bound (with its
+    file's name); ``mechsynth report OUT/front`` reads it.
 ``front.csv``, ``front.md``, ``front.png``
     The summary table, a Markdown report and the plot (RMS and maximum
     distance versus ``L``; Table 2's ``L = 60`` marked; bounds without a
@@ -848,9 +851,10 @@ def plot_front(result: FrontResult, path: str | os.PathLike[str]) -> None:
 
 
 def write_summaries(result: FrontResult, plot: bool = True) -> dict[str, Path]:
-    """Write ``front.csv``, ``front.md`` and (``plot``) ``front.png`` atomically."""
+    """Write ``front.json``, ``front.csv``, ``front.md`` and (``plot``) ``front.png`` atomically."""
     d = result.front_dir
-    files = {"csv": d / "front.csv", "md": d / "front.md"}
+    files = {"json": d / "front.json", "csv": d / "front.csv", "md": d / "front.md"}
+    _atomic_bytes(files["json"], json.dumps(result.to_dict(), indent=1).encode())
     _atomic_bytes(files["csv"], _csv(result).encode())
     _atomic_bytes(files["md"], _markdown(result).encode())
     if plot:
@@ -966,7 +970,8 @@ def front_command(problem_name: str, minimum: float | None, maximum: float | Non
     \b
     Writes OUT/front/L{L}.json (re-evaluate with `mechsynth evaluate knee
     --design OUT/front/L80.json --length-max 80 --pivot-box 66.67`),
-    front.csv, front.md and front.png.
+    front.json, front.csv, front.md and front.png (`mechsynth report OUT/front`:
+    one HTML page of them).
 
     \b
     With --objectives A,B[,C...]: the designs no other beats in every term

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import html
 import json
+import math
 import os
 from collections.abc import Mapping
 from pathlib import Path
@@ -26,7 +27,7 @@ from typing import Any
 
 from ..problems.report import DesignReport
 
-__all__ = ["write_html"]
+__all__ = ["CONTROLS_HTML", "ERRORS_JS", "LINKAGE_JS", "linkage_data", "write_html"]
 
 _STYLE = """
 body{font:14px/1.4 system-ui,sans-serif;margin:1.2em auto;max-width:1200px;color:#222}
@@ -42,22 +43,28 @@ tr.bad td{color:#b00;font-weight:600}
 .note{color:#555} #errors{color:#b00}
 """
 
-_SCRIPT = r"""
-(function(){
-const D = JSON.parse(document.getElementById('data').textContent);
+#: the linkage viewer, shared by every page that draws a design (this one, the study
+#: and front pages of :mod:`.html_collections`): ``mechsynthLinkage(svg, L, ui)``
+#: draws the design ``L`` (:func:`linkage_data`) into ``svg`` and wires the controls
+#: ``ui`` (slider, play, speed, angle, missing); it returns ``{draw(k), n}``.  Called
+#: again on the same ``svg`` it starts afresh (the previous timer stopped).
+LINKAGE_JS = r"""
+function mechsynthLinkage(svg, L, ui){
 const NS = 'http://www.w3.org/2000/svg';
-const svg = document.getElementById('stage');
+if (svg._timer) { clearInterval(svg._timer); svg._timer = null; }
+svg.innerHTML = '';
 function el(tag, attrs, parent){ const e = document.createElementNS(NS, tag);
   for (const k in attrs) e.setAttribute(k, attrs[k]); (parent||svg).appendChild(e); return e; }
 function tip(e, text){ const t = document.createElementNS(NS, 'title'); t.textContent = text;
   e.appendChild(t); }
-const frames = D.cycle.frames, n = frames.length;
+const frames = L.cycle.frames, n = frames.length;
+const T = L.targets || [], G = L.generated || [];
 // the view: every joint of every frame and the targets (a far polode does not set it)
 let xs = [], ys = [];
 frames.forEach(f => {
   for (const j in f.joints) { xs.push(f.joints[j][0]); ys.push(f.joints[j][1]); } });
-D.report.points.targets.forEach(p => {
-  if (p) { xs.push(p[0]); ys.push(p[1]); } });
+T.forEach(p => { if (p) { xs.push(p[0]); ys.push(p[1]); } });
+if (!xs.length) { xs = [0]; ys = [0]; }
 const x0 = Math.min(...xs), x1 = Math.max(...xs), y0 = Math.min(...ys), y1 = Math.max(...ys);
 const size = Math.max(x1 - x0, y1 - y0, 1e-12), pad = 0.08 * size;
 const W = (x1 - x0) + 2 * pad, H = (y1 - y0) + 2 * pad;
@@ -75,7 +82,6 @@ if (curve.length > 1) el('polyline', {points: curve.map(p => p.join(',')).join('
   fill: 'none', stroke: '#999', 'stroke-dasharray': [3*lw, 2*lw].join(','), 'stroke-width': lw,
   id: 'curve'}, world);
 // targets and their errors
-const T = D.report.points.targets, G = D.report.points.generated;
 T.forEach((p, i) => {
   if (!p) return;
   if (G[i]) el('line', {x1: p[0], y1: p[1], x2: G[i][0], y2: G[i][1], stroke: '#d33',
@@ -84,12 +90,13 @@ T.forEach((p, i) => {
     'stroke-width': lw, 'data-target': i + 1}, world);
   tip(c, 'target ' + (i + 1) + ' (' + p[0].toPrecision(6) + ', ' + p[1].toPrecision(6) + ')' +
       (G[i] ? ', error ' + Math.hypot(G[i][0]-p[0], G[i][1]-p[1]).toPrecision(4) + ' ' +
-       D.unit : ''));
+       L.unit : ''));
 });
-const ground = new Set(D.ground);
-const groundLink = D.groundLink;
+const ground = new Set(L.ground || []);
+const groundLink = L.groundLink || [];
 const live = el('g', {id: 'live'}, world);
 function len(a, b){ return Math.hypot(a[0]-b[0], a[1]-b[1]); }
+let current = 0;
 function draw(k){
   const f = frames[k]; live.innerHTML = '';
   if (groundLink.length > 1) {
@@ -98,17 +105,18 @@ function draw(k){
       stroke: '#777', 'stroke-width': 3*lw, 'stroke-dasharray': [lw, lw].join(','),
       class: 'ground'}, live);
   }
-  (f.ternary || []).forEach(t => {
+  // a compact cycle keeps the links once (L.links) when every frame has them all
+  (f.ternary || L.ternary || []).forEach(t => {
     const p = el('polygon', {points: t.map(j => f.joints[j].join(',')).join(' '),
       fill: '#4a7', 'fill-opacity': 0.25, stroke: '#396', 'stroke-width': lw,
       'data-link': t.join('')}, live);
     tip(p, 'plate ' + t.join('-'));
   });
-  f.links.forEach(l => {
+  (f.links || L.links || []).forEach(l => {
     const a = f.joints[l[0]], b = f.joints[l[1]];
     const e = el('line', {x1: a[0], y1: a[1], x2: b[0], y2: b[1], stroke: '#27c',
       'stroke-width': 2*lw, 'stroke-linecap': 'round', 'data-link': l.join('')}, live);
-    tip(e, 'link ' + l[0] + '-' + l[1] + ': ' + len(a, b).toPrecision(6) + ' ' + D.unit);
+    tip(e, 'link ' + l[0] + '-' + l[1] + ': ' + len(a, b).toPrecision(6) + ' ' + L.unit);
   });
   for (const j in f.joints) {
     const p = f.joints[j];
@@ -116,26 +124,55 @@ function draw(k){
       fill: 'url(#hatch)', stroke: '#555', 'stroke-width': lw/2}, live);
     const c = el('circle', {cx: p[0], cy: p[1], r: r, fill: '#fff', stroke: '#135',
       'stroke-width': lw, 'data-joint': j}, live);
-    tip(c, j + ' (' + p[0].toPrecision(6) + ', ' + p[1].toPrecision(6) + ') ' + D.unit);
+    tip(c, j + ' (' + p[0].toPrecision(6) + ', ' + p[1].toPrecision(6) + ') ' + L.unit);
   }
   if (f.point) el('circle', {cx: f.point[0], cy: f.point[1], r: 0.8*r, fill: '#e80',
     'data-point': 'tracked'}, live);
-  const a = D.cycle.angles[k];
-  document.getElementById('angle').textContent = (a * 180 / Math.PI).toFixed(2) + '°';
-  document.getElementById('missing').textContent =
-    Object.keys(f.joints).length < D.nJoints ? ' (not assembled here)' : '';
-  slider.value = k; current = k;
+  const a = L.cycle.angles[k];
+  ui.angle.textContent = (a * 180 / Math.PI).toFixed(2) + '°';
+  ui.missing.textContent = Object.keys(f.joints).length < L.nJoints ? ' (not assembled here)'
+    : '';
+  ui.slider.value = k; current = k;
 }
-const slider = document.getElementById('slider'); slider.max = n - 1;
-let current = 0, timer = null;
-slider.addEventListener('input', () => draw(+slider.value));
-document.getElementById('play').addEventListener('click', () => {
-  if (timer) { clearInterval(timer); timer = null; return; }
-  const speed = +document.getElementById('speed').value;
-  timer = setInterval(() => draw((current + 1) % n), 1000 / (30 * speed));
-});
+ui.slider.max = n - 1;
+ui.slider.oninput = () => draw(+ui.slider.value);
+ui.play.onclick = () => {
+  if (svg._timer) { clearInterval(svg._timer); svg._timer = null; return; }
+  const speed = +ui.speed.value;
+  svg._timer = setInterval(() => draw((current + 1) % n), 1000 / (30 * speed));
+};
+return {draw: draw, n: n};
+}
+"""
+
+#: the controls :data:`LINKAGE_JS` wires (ids ``play``, ``speed``, ``slider``, ``angle``,
+#: ``missing``) as HTML, and the ``ui`` object that finds them.
+CONTROLS_HTML = """<div class="controls"><button id="play">play / pause</button>
+<label>speed <select id="speed"><option value="0.25">¼×</option><option value="0.5">½×</option>
+<option value="1" selected>1×</option><option value="2">2×</option></select></label>
+<input id="slider" type="range" min="0" value="0" step="1" aria-label="input angle">
+<span>input <span id="angle"></span><span id="missing"></span></span></div>"""
+CONTROLS_JS = ("{slider: document.getElementById('slider'), play: document.getElementById("
+               "'play'), speed: document.getElementById('speed'), angle: "
+               "document.getElementById('angle'), missing: document.getElementById('missing')}")
+
+#: the first script of every page: a script error or a console error shows in
+#: ``#errors`` (class ``js-error``), where a reader and a test see it.
+ERRORS_JS = """<script>(function(){ function show(m){ const d = document.getElementById('errors');
+  d.textContent += m + ' '; d.className = 'js-error'; }
+  window.addEventListener('error', e => show('script error: ' + e.message));
+  const ce = console.error; console.error = function(){ show('console error: ' +
+    Array.from(arguments).join(' ')); ce.apply(console, arguments); }; })();</script>"""
+
+_SCRIPT = r"""
+(function(){
+const D = JSON.parse(document.getElementById('data').textContent);
+const NS = 'http://www.w3.org/2000/svg';
+const V = mechsynthLinkage(document.getElementById('stage'), {cycle: D.cycle,
+  targets: D.report.points.targets, generated: D.report.points.generated, unit: D.unit,
+  ground: D.ground, groundLink: D.groundLink, nJoints: D.nJoints}, """ + CONTROLS_JS + r""");
 const m = /frame=(\d+)/.exec(location.hash);
-draw(m ? Math.min(+m[1], n - 1) : 0);
+V.draw(m ? Math.min(+m[1], V.n - 1) : 0);
 // the convergence history
 const h = D.history.filter(r => r.best_f > 0);
 const hs = document.getElementById('history');
@@ -172,6 +209,80 @@ def _table(head: list[str], rows: list[list[Any]], bad: list[bool] | None = None
     return "".join(out) + "</table>"
 
 
+def _round_to(v: float, digits: int) -> float:
+    r = round(v, digits)
+    return r if r != 0 else 0.0
+
+
+def linkage_data(result: Mapping[str, Any], cycle: Mapping[str, Any],
+                 compact: bool = False) -> dict[str, Any]:
+    """What :data:`LINKAGE_JS` draws of one design: its cycle, targets, ground, unit.
+
+    Parameters
+    ----------
+    result : mapping
+        A ``result.json``-layout object (its ``report`` and ``length_unit``).
+    cycle : mapping
+        The problem's ``cycle(x, n_frames)`` of the design.
+    compact : bool
+        Smaller, for pages that carry many designs: coordinates rounded to
+        1e-9 of the drawing's size (far below the 1e-6 a reader or a test can
+        see), angles to 1e-12 rad, and the links and plates kept once (``links``,
+        ``ternary``) when every frame has all of them.
+
+    Returns
+    -------
+    dict
+        ``cycle`` (``angles``, ``frames``), ``targets``, ``generated``, ``unit``,
+        ``ground`` (the ground pivots), ``groundLink`` (the ground's joints in
+        order) and ``nJoints`` (the joints of the design, to mark frames where
+        some do not assemble).
+    """
+    rep = DesignReport.from_dict(result["report"])
+    unit = str(result.get("length_unit") or cycle.get("unit") or "")
+    ground_link: list[str] = []
+    ground: list[str] = []
+    for pose in rep.poses.values():
+        ground_link = list(pose.links.get("ground", ground_link))
+        ground = sorted(set(ground) | set(pose.ground))
+    frames = list(cycle["frames"])
+    angles = [float(a) for a in cycle["angles"]]
+    joints = set().union(*(f["joints"] for f in frames)) if frames else set()
+    targets = [None if p is None else list(p) for p in rep.targets]
+    generated = [None if p is None else list(p) for p in rep.generated]
+    out: dict[str, Any] = {"cycle": {"angles": angles, "frames": frames}, "targets": targets,
+                           "generated": generated, "unit": unit, "ground": ground,
+                           "groundLink": ground_link, "nJoints": len(joints)}
+    if not compact or not frames:
+        return out
+    xy = [v for f in frames for v in f["joints"].values()]
+    xy += [p for p in targets if p is not None]
+    finite = [c for p in xy for c in p if isinstance(c, int | float) and math.isfinite(c)]
+    size = max(max(finite) - min(finite), 1e-300) if finite else 1.0
+    digits = 9 - math.floor(math.log10(size))
+
+    def pt(p: Any) -> Any:
+        return None if p is None else [_round_to(float(c), digits) for c in p]
+
+    links = [list(lk) for lk in frames[0].get("links") or []]
+    plates = [list(t) for t in frames[0].get("ternary") or []]
+    same = all([list(lk) for lk in f.get("links") or []] == links
+               and [list(t) for t in f.get("ternary") or []] == plates for f in frames)
+    small = []
+    for f in frames:
+        g: dict[str, Any] = {"joints": {j: pt(p) for j, p in f["joints"].items()},
+                             "point": pt(f.get("point"))}
+        if not same:
+            g["links"], g["ternary"] = f.get("links") or [], f.get("ternary") or []
+        small.append(g)
+    out["cycle"] = {"angles": [_round_to(a, 12) for a in angles], "frames": small}
+    if same:
+        out["links"], out["ternary"] = links, plates
+    out["targets"] = [pt(p) for p in targets]
+    out["generated"] = [pt(p) for p in generated]
+    return out
+
+
 def write_html(result: Mapping[str, Any], cycle: Mapping[str, Any],
                path: str | os.PathLike[str]) -> Path:
     """Write the interactive report of ``result`` (a ``result.json`` dict) to ``path``.
@@ -191,22 +302,17 @@ def write_html(result: Mapping[str, Any], cycle: Mapping[str, Any],
         ``path``.
     """
     rep = DesignReport.from_dict(result["report"])
-    unit = str(result.get("length_unit") or cycle.get("unit") or "")
-    ground_link: list[str] = []
-    ground: list[str] = []
-    for pose in rep.poses.values():
-        ground_link = list(pose.links.get("ground", ground_link))
-        ground = sorted(set(ground) | set(pose.ground))
-    joints = set().union(*(f["joints"] for f in cycle["frames"]))
+    drawing = linkage_data(result, cycle)
+    unit = drawing["unit"]
     data = {
         "report": rep.to_dict(),
-        "cycle": {"angles": list(cycle["angles"]), "frames": list(cycle["frames"])},
+        "cycle": drawing["cycle"],
         "history": [{"nfev": r.get("nfev"), "best_f": r.get("best_f")}
                     for r in result.get("history") or [] if r.get("best_f") is not None],
         "unit": unit,
-        "ground": ground,
-        "groundLink": ground_link,
-        "nJoints": len(joints),
+        "ground": drawing["ground"],
+        "groundLink": drawing["groundLink"],
+        "nJoints": drawing["nJoints"],
     }
     blob = json.dumps(data, allow_nan=False, separators=(",", ":")).replace("</", "<\\/")
     title = f"{result.get('problem')} / {result.get('algorithm', 'evaluate')}"
@@ -233,16 +339,11 @@ def write_html(result: Mapping[str, Any], cycle: Mapping[str, Any],
 <title>{html.escape(title)}</title><style>{_STYLE}</style></head>
 <body>
 <div id="errors"></div>
-<script>window.addEventListener('error', e => {{ const d = document.getElementById('errors');
-  d.textContent += 'script error: ' + e.message + ' '; d.className = 'js-error'; }});</script>
+{ERRORS_JS}
 <h1>{html.escape(title)}</h1>
 <p>{html.escape(summary)}</p>
 <svg id="stage" xmlns="http://www.w3.org/2000/svg"></svg>
-<div class="controls"><button id="play">play / pause</button>
-<label>speed <select id="speed"><option value="0.25">¼×</option><option value="0.5">½×</option>
-<option value="1" selected>1×</option><option value="2">2×</option></select></label>
-<input id="slider" type="range" min="0" value="0" step="1" aria-label="input angle">
-<span>input <span id="angle"></span><span id="missing"></span></span></div>
+{CONTROLS_HTML}
 <p class="note">Dashed: the tracked point over a full cycle; red: the targets and each error;
 hatched: the ground. Hover a joint or a link for its name and size (lengths in
 {html.escape(unit)}).</p>
@@ -258,7 +359,7 @@ hatched: the ground. Hover a joint or a link for its name and size (lengths in
         [not c.met for c in rep.constraints])}
 <h2>Provenance</h2>{_table(["", "value"], prov)}
 <script type="application/json" id="data">{blob}</script>
-<script>{_SCRIPT}</script>
+<script>{LINKAGE_JS}{_SCRIPT}</script>
 </body></html>
 """
     out = Path(path)

@@ -64,6 +64,7 @@ __all__ = [
     "parse_study",
     "preset",
     "run_seed",
+    "spec_from_definition",
 ]
 
 #: top-level keys of a study file and what they hold.
@@ -436,6 +437,68 @@ def parse_study(
     )
     check_names(spec)
     return spec
+
+
+def spec_from_definition(data: Mapping[str, Any], source: str = "<store>") -> StudySpec:
+    """The study that :meth:`StudySpec.to_dict` wrote (a store keeps it with the study).
+
+    Parameters
+    ----------
+    data : mapping
+        A ``study.json`` / the ``definition`` of a store's study row.
+    source : str
+        Where it came from, for messages.
+
+    Returns
+    -------
+    StudySpec
+        Its cells, metrics and published table are those of the study that
+        wrote the store (the same :meth:`~StudySpec.fingerprint`).
+
+    Raises
+    ------
+    UserError
+        If the definition is not one this mechsynth reads.
+    """
+    if not isinstance(data, Mapping):
+        raise UserError(f"{source}: the study definition is not an object")
+
+    def entries(key: str) -> list[dict[str, Any]]:
+        labels = data.get(f"{key[:-1]}_labels") or []
+        out = []
+        for i, e in enumerate(data.get(key) or []):
+            if not isinstance(e, Mapping):
+                raise UserError(f"{source}: {key}[{i}] is not an object")
+            item: dict[str, Any] = {"name": e.get("name"), "settings": dict(e.get("settings")
+                                                                            or {})}
+            if i < len(labels) and labels[i]:
+                item["label"] = labels[i]
+            out.append(item)
+        return out
+
+    d: dict[str, Any] = {
+        "name": data.get("name") or "study",
+        "description": data.get("description") or "",
+        "seeds": data.get("seeds", 1),
+        "root_seed": data.get("root_seed", 0),
+        "problems": entries("problems"),
+        "algorithms": entries("algorithms"),
+    }
+    grid = data.get("grid") or []
+    if grid:
+        try:
+            d["grid"] = {str(k): list(v) for k, v in grid}
+        except (TypeError, ValueError):
+            raise UserError(f"{source}: the study's grid is not a list of [key, values]") \
+                from None
+    report: dict[str, Any] = {}
+    if data.get("metrics") is not None:
+        report["metrics"] = list(data["metrics"])
+    if data.get("published"):
+        report["published"] = data["published"]
+    if report:
+        d["report"] = report
+    return parse_study(d, source=source)
 
 
 def check_names(spec: StudySpec) -> None:

@@ -32,7 +32,10 @@ __all__ = [
     "DEFAULT_METRICS",
     "PUBLISHED",
     "StudyTables",
+    "box_stats",
     "boxplot",
+    "log_scale",
+    "objective_summary",
     "objective_unit",
     "published_table",
     "study_tables",
@@ -494,8 +497,7 @@ def boxplot(tables: StudyTables, path: str | Path, title: str = "Study",
     if not flat:
         return None
     if log is None:
-        pos = [v for v in flat if v > 0]
-        log = len(pos) == len(flat) and max(pos) / min(pos) > 100.0
+        log = log_scale(flat)
     fig = Figure(figsize=(max(6.0, 0.7 * len(data) + 2.0), 4.5), dpi=110)
     FigureCanvasAgg(fig)
     ax = fig.add_subplot(1, 1, 1)
@@ -520,3 +522,65 @@ def boxplot(tables: StudyTables, path: str | Path, title: str = "Study",
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path)
     return path
+
+
+def log_scale(values: Sequence[float]) -> bool:
+    """Whether a box plot of ``values`` takes a logarithmic axis: every value positive
+    and the largest more than 100 times the smallest (more than two decades)."""
+    pos = [v for v in values if v > 0]
+    return bool(values) and len(pos) == len(values) and max(pos) / min(pos) > 100.0
+
+
+def box_stats(values: Sequence[float], whis: float = 1.5) -> dict[str, Any] | None:
+    """The figures of one box of a box plot, as matplotlib's ``boxplot`` draws them.
+
+    Quartiles by linear interpolation (``numpy.percentile``), whiskers at the
+    most extreme values within ``whis`` interquartile ranges of the box, the
+    values beyond them as fliers.  None for no values.
+    """
+    import numpy as np
+
+    x = np.asarray([v for v in values if v is not None], dtype=float)
+    if x.size == 0:
+        return None
+    q1, med, q3 = (float(v) for v in np.percentile(x, [25.0, 50.0, 75.0]))
+    iqr = q3 - q1
+    lo = x[x >= q1 - whis * iqr]
+    hi = x[x <= q3 + whis * iqr]
+    wlo = float(lo.min()) if lo.size else q1
+    whi = float(hi.max()) if hi.size else q3
+    return {"q1": q1, "median": med, "q3": q3, "whislo": wlo, "whishi": whi,
+            "fliers": [float(v) for v in x if v < wlo or v > whi]}
+
+
+def objective_summary(tables: StudyTables) -> list[dict[str, Any]]:
+    """Per cell, the final objective of its runs: the figures the box plot draws.
+
+    Over the runs whose best design is feasible (as :func:`boxplot`): ``runs``,
+    ``feasible_runs``, ``feasible_share`` (0–1), ``best``, ``median``,
+    ``mean``, ``worst`` of the final objective, ``values`` (per run, in run
+    order; ``run_ids`` their store ids), ``box`` (:func:`box_stats`, or None
+    without a feasible run) and ``mean_wall_time`` (s, over every run).
+    """
+    out = []
+    for c in tables.cells:
+        rows = [r for r in tables.runs if r["cell"] == c["cell"]]
+        ok = [r for r in rows if r["feasible"] and r["objective"] is not None]
+        vals = [float(r["objective"]) for r in ok]
+        box = box_stats(vals)
+        out.append({
+            "cell": c["cell"],
+            "cell_label": c["cell_label"],
+            "runs": len(rows),
+            "feasible_runs": len(ok),
+            "feasible_share": len(ok) / len(rows) if rows else None,
+            "best": min(vals) if vals else None,
+            "median": box["median"] if box else None,
+            "mean": sum(vals) / len(vals) if vals else None,
+            "worst": max(vals) if vals else None,
+            "values": vals,
+            "run_ids": [r["id"] for r in ok],
+            "box": box,
+            "mean_wall_time": _mean([r["wall_time"] for r in rows]),
+        })
+    return out
