@@ -9,6 +9,12 @@ crank turn per design, batch 20 and 300, a population's size), and with
 ``--runs`` the wall time of one seed-000 GA run (population 1000, 1000
 generations, Table 2 bits) and one seed-002 DE run (NP 20, G 500).  The
 machine is noisy: the best of several repeats is shown, with the load average.
+
+Each figure is measured under both kinematics backends in the same run
+(``--backend both``, the default where numba is installed:
+``mechsynth.kinematics.jit``; they give the same results to the bit), with the
+ratio numba / numpy.  Run by hand:  python benchmarks/bench_problems.py [--runs]
+[--backend numpy|numba|both]
 """
 
 from __future__ import annotations
@@ -20,6 +26,7 @@ import time
 import numpy as np
 
 from mechsynth.algorithms import get_algorithm
+from mechsynth.kinematics import jit
 from mechsynth.presets import paper_settings
 from mechsynth.problems import get_problem
 
@@ -48,21 +55,36 @@ def one_run(problem: str, algorithm: str) -> tuple[float, float, bool, int]:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--runs", action="store_true", help="also time the paper-settings runs")
+    ap.add_argument("--backend", choices=("numpy", "numba", "both"),
+                    default="both" if jit.available() else "numpy")
     a = ap.parse_args()
-    print(f"load average: {os.getloadavg()[0]:.2f}")
+    backends = ("numpy", "numba") if a.backend == "both" else (a.backend,)
+    print(f"load average: {os.getloadavg()[0]:.2f}; backends: {', '.join(backends)}")
+
+    def line(label: str, fn) -> None:
+        vals = []
+        for b in backends:
+            jit.set_backend(b)
+            vals.append(fn())
+        cells = "  ".join(f"{b} {v:10,.0f}" for b, v in zip(backends, vals, strict=True))
+        ratio = f"  ratio {vals[1] / vals[0]:.2f}" if len(vals) == 2 else ""
+        print(f"{label:<44} {cells}{ratio}", flush=True)
+
     for name in ("knee", "biped"):
         for batch in (20, 1000):
-            print(f"{name:5s} full evaluation, batch {batch:4d}: "
-                  f"{throughput(name, batch):10,.0f} designs/s")
+            line(f"{name} full evaluation, batch {batch} [designs/s]",
+                 lambda name=name, batch=batch: throughput(name, batch))
     for batch in (20, 300):
-        print(f"biped, crank angles solved, batch {batch:4d}: "
-              f"{throughput('biped', batch, repeat=5, cranks='solved'):10,.0f} designs/s")
+        line(f"biped, crank angles solved, batch {batch} [designs/s]",
+             lambda batch=batch: throughput("biped", batch, repeat=5, cranks="solved"))
     if a.runs:
         for prob, alg, label in (("knee", "ga", "seed-000 GA 1000 x 1000"),
                                  ("biped", "de", "seed-002 DE NP 20 x G 500")):
-            wall, f, feas, nfev = one_run(prob, alg)
-            print(f"{label}: {wall:.2f} s wall, {nfev} evaluations, objective {f:.4g}, "
-                  f"feasible {feas}")
+            for b in backends:
+                jit.set_backend(b)
+                wall, f, feas, nfev = one_run(prob, alg)
+                print(f"{label} [{b}]: {wall:.2f} s wall, {nfev} evaluations, objective "
+                      f"{f:.4g}, feasible {feas}", flush=True)
 
 
 if __name__ == "__main__":

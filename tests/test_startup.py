@@ -15,7 +15,7 @@ import sys
 import pytest
 
 #: never loaded by ``import mechsynth.cli`` (building the command tree)
-HEAVY = ("matplotlib", "scipy", "rich", "dask", "distributed", "pandas")
+HEAVY = ("matplotlib", "scipy", "rich", "dask", "distributed", "pandas", "numba", "llvmlite")
 
 
 def loaded_after(code: str, names: tuple[str, ...] = HEAVY) -> list[str]:

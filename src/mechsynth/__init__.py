@@ -8,7 +8,11 @@ Layers (each imports only from those below it):
 ``run``, ``study``, ``report``, ``cli`` sit on top.
 """
 
+from .memory import tune as _tune_allocator
+
 __all__ = ["__version__"]
+
+_tune_allocator()  # glibc's heap trimming off for repeated array work (mechsynth.memory)
 
 
 def __getattr__(name: str) -> str:

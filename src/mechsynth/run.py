@@ -106,12 +106,20 @@ class RunResult:
             "python": platform.python_version(),
             "numpy": np.__version__,
             "platform": platform.platform(),
+            # the backends agree to the bit (mechsynth.kinematics.jit): provenance only
+            "kinematics": _kinematics_summary(),
         }
     )
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-able dict (the ``result.json`` layout)."""
         return jsonable(asdict(self))
+
+
+def _kinematics_summary() -> str:
+    from .kinematics.jit import summary
+
+    return summary()
 
 
 #: most generation records a result keeps (a default run makes thousands: 3 MB of JSON).

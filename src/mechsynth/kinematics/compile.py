@@ -589,7 +589,10 @@ class Motion:
             om = np.subtract(wa, wb)
             X = px - wy / om
             Y = py + wx / om
-        return _out(X, self._shape) + 1j * _out(Y, self._shape)
+        out = np.empty((self._st.n, self._st.p), dtype=complex)
+        out.real = _out(X, self._shape)  # not X + 1j·Y: inf·1j would be NaN, with a warning
+        out.imag = _out(Y, self._shape)
+        return out
 
 
 # -------------------------------------------------------------------- program
@@ -752,6 +755,7 @@ class BoundProgram:
             for step in program._steps:
                 step.prepare(st)
         self._st = st
+        self._compiled: tuple[Any, ...] | None = None
 
     def design_radicand(self, name: str) -> FloatArray | None:
         """The radicand (n,) of placement ``name`` where it depends on the designs only
@@ -779,10 +783,157 @@ class BoundProgram:
                              f"got {q.shape}")
         prog = self.program
         st = self._st.fork(qT, p)
+        if prog._moving and _use_compiled(n * p * len(prog._moving)):
+            if self._compiled is None:
+                self._compiled = _compiled_constants(prog, self._st, n)
+            _place_compiled(prog, st, self._compiled)
+            return Motion(prog, st)
         with np.errstate(**_QUIET):
             for step in prog._moving:
                 step.place(st)
         return Motion(prog, st)
+
+
+# ------------------------------------------------------------- compiled backend
+def _use_compiled(work: int) -> bool:
+    from .jit import use_compiled
+
+    return use_compiled(work)
+
+
+@dataclass(frozen=True)
+class _Table:
+    """A program's moving placements as an instruction table (:mod:`~mechsynth.kinematics.jit`)."""
+
+    ops: NDArray[np.int64]
+    static_rows: NDArray[np.int64]
+    n_const: int
+    n_rad: int
+    n_aux: int
+    rad_names: tuple[str, ...]
+    aux_names: tuple[str, ...]
+
+
+def _table(program: Program) -> _Table:
+    """The instruction table of ``program`` (built once, kept on the program)."""
+    tab = program.__dict__.get("_jit_table")
+    if tab is not None:
+        return tab
+    from . import jit
+
+    idx = {name: i for i, name in enumerate(program.joints)}
+    rows: list[list[int]] = []
+    n_const = 0
+    rad_names: list[str] = []
+    aux_names: list[str] = []
+    for step in program._moving:
+        row = [0] * jit.WIDTH
+        row[jit.OUT] = idx[step.name]
+        row[jit.K] = n_const
+        if isinstance(step, _CrankStep):
+            row[jit.OP], row[jit.A] = jit.CRANK, idx[step.pivot]
+            n_const += 1
+        elif isinstance(step, _SliderStep):
+            row[jit.OP], row[jit.A] = jit.SLIDER, idx[step.through]
+            n_const += 2
+        elif isinstance(step, _RRRStep):
+            row[jit.OP], row[jit.A], row[jit.B] = jit.RRR, idx[step.p1], idx[step.p2]
+            n_const += 3
+        elif isinstance(step, _RRPStep):
+            row[jit.A], row[jit.B] = idx[step.origin], idx[step.through]
+            if step.along is None:
+                row[jit.OP] = jit.RRP_FIXED
+                n_const += 4
+            else:
+                row[jit.OP], row[jit.C] = jit.RRP_ALONG, idx[step.along]
+                row[jit.FLAG] = int(step.angle is not None)
+                row[jit.AUX] = len(aux_names)
+                aux_names.append(step.name)
+                n_const += 6
+        else:
+            assert isinstance(step, _RigidStep)
+            row[jit.A], row[jit.B] = idx[step.frame[0]], idx[step.frame[1]]
+            if step.frame_length is not None:
+                row[jit.OP] = jit.RIGID_KNOWN
+                n_const += 2
+            elif step.form == "triangle":
+                row[jit.OP] = jit.RIGID_TRIANGLE
+                n_const += 3
+            else:
+                row[jit.OP] = jit.RIGID_FRAME
+                n_const += 2
+        if row[jit.OP] in (jit.RRR, jit.RRP_FIXED, jit.RRP_ALONG, jit.RIGID_TRIANGLE):
+            row[jit.RAD] = len(rad_names)
+            rad_names.append(step.name)
+        rows.append(row)
+    static_rows = np.array([idx[s.name] for s in program._steps if s.static], dtype=np.int64)
+    tab = _Table(np.array(rows, dtype=np.int64).reshape(-1, jit.WIDTH), static_rows,
+                 n_const, len(rad_names),
+                 len(aux_names), tuple(rad_names), tuple(aux_names))
+    program.__dict__["_jit_table"] = tab
+    return tab
+
+
+def _compiled_constants(program: Program, st: _State, n: int) -> tuple[Any, ...]:
+    """Per-design inputs of the compiled loop from a prepared state: the static joints'
+    positions (J, 2, n) and the constants (m, n) of every moving placement, read from
+    what :meth:`_Step.prepare` computed (one source for both backends)."""
+    tab = _table(program)
+    sxy = np.zeros((len(program.joints), 2, n))
+    for j in tab.static_rows:
+        x, y = st.pos[program.joints[j]]
+        sxy[j, 0] = x
+        sxy[j, 1] = y
+    const = np.empty((tab.n_const, n))
+    rows: list[Any] = []
+    crank: Any = None
+    for step in program._moving:
+        if isinstance(step, _CrankStep):
+            phase, r = st.const[step.name]
+            if phase is not None:
+                crank = np.empty(n)
+                crank[:] = phase
+            rows.append(r)
+        elif isinstance(step, _SliderStep):
+            rows.extend(st.aux[step.name])
+        elif isinstance(step, _RRRStep):
+            rows.extend(st.const[step.name])
+        elif isinstance(step, _RRPStep):
+            fixed, ll, sign = st.const[step.name]
+            if step.along is None:
+                rows.extend((fixed[0], fixed[1], ll, sign))
+            else:
+                ca, sa = cos_sin(st.val(step.angle)) if step.angle is not None else (1.0, 0.0)
+                rows.extend((0.0, 0.0, ll, sign, ca, sa))
+        elif step.frame_length is not None or step.form != "triangle":
+            rows.extend(st.const[step.name])
+        else:
+            a, b = st.const[step.name]
+            rows.extend((a, b, st.val(step.sign)))
+    for i, v in enumerate(rows):
+        const[i] = v
+    return tab, sxy, const, crank
+
+
+def _place_compiled(prog: Program, st: _State, compiled: tuple[Any, ...]) -> None:
+    """Place the moving joints of ``st`` with the compiled loop (bit-equal to the
+    numpy steps)."""
+    from . import jit
+
+    tab, sxy, const, phase = compiled
+    q = np.ascontiguousarray(st.q, dtype=float)
+    xy, rad, aux = jit.place(tab.ops, tab.static_rows, sxy, const, q, phase, st.p,
+                             tab.n_rad, tab.n_aux)
+    pos = st.pos
+    for m, step in zip(tab.ops[:, jit.OUT], prog._moving, strict=True):
+        pos[step.name] = (xy[m, 0], xy[m, 1])
+    for r, name in enumerate(tab.rad_names):
+        st.rad[name] = rad[r]
+    for a, name in enumerate(tab.aux_names):
+        st.aux[name] = (aux[a, 0], aux[a, 1])
+    for step in prog._moving:
+        if isinstance(step, _RRPStep) and step.along is None:
+            st.aux[step.name] = st.const[step.name][0]
 
 
 # ------------------------------------------------------------------- compiler
