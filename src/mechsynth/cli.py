@@ -458,38 +458,40 @@ class StopOnInterrupt:
             signal.signal(signal.SIGINT, self._prev)
 
 
-def _save_result(data: dict[str, Any], out_dir: Path, plot: bool, unit: str,
-                 name: str) -> tuple[list[Path], str | None]:
-    """Write result.json (and result.png); on failure save to a fallback folder.
+def _save_result(data: dict[str, Any], out_dir: Path,
+                 name: str) -> tuple[Path | None, str | None]:
+    """Write result.json; on failure save it to a fallback folder.
 
-    Returns the files written and, if the asked-for folder failed, a message that
-    names the fallback folder.
+    Returns the folder it went to (None if none could be written) and, if the
+    asked-for folder failed, a message that names the fallback folder.
     """
     from .outputs import fallback_dir
     from .run import write_json
 
-    def write(folder: Path) -> list[Path]:
-        written = [folder / "result.json"]
-        write_json(written[0], data)
-        if plot:
-            from .report.plots import plot_report
-
-            plot_report(data["report"], folder / "result.png", title=_title(data), unit=unit)
-            written.append(folder / "result.png")
-            written += _plot_knee_suite(data, folder / "knee.png")
-        return written
-
     try:
-        return write(out_dir), None
+        write_json(out_dir / "result.json", data)
+        return out_dir, None
     except OSError as e:
         reason = e.strerror or str(e)
         fb = fallback_dir(name)
         try:
-            files = write(fb)
+            write_json(fb / "result.json", data)
         except OSError as e2:
-            return [], (f"cannot write the result to {out_dir} ({reason}) nor to {fb} "
-                        f"({e2.strerror or e2}); the tables above are all that is left")
-        return files, f"cannot write the result to {out_dir} ({reason}); saved it to {fb}"
+            return None, (f"cannot write the result to {out_dir} ({reason}) nor to {fb} "
+                          f"({e2.strerror or e2}); the tables above are all that is left")
+        return fb, f"cannot write the result to {out_dir} ({reason}); saved it to {fb}"
+
+
+def _save_pictures(data: dict[str, Any], folder: Path, unit: str) -> list[Path]:
+    """Draw result.png (and the knee suite's knee.png) into ``folder``.
+
+    Drawn after the result is saved and its tables printed: importing matplotlib
+    and drawing take about a second, longer than a short search.
+    """
+    from .report.plots import plot_report
+
+    plot_report(data["report"], folder / "result.png", title=_title(data), unit=unit)
+    return [folder / "result.png", *_plot_knee_suite(data, folder / "knee.png")]
 
 
 @cli.command("run")
@@ -618,8 +620,9 @@ def run_cmd(target: str, algorithm: str | None, seed: int, population: int | Non
         result.message = (f"interrupted by the user (Ctrl-C) after {result.evaluations} "
                           f"evaluations; the best design so far")
     data = result.to_dict()
-    files, failure = _save_result(data, out_dir.path, not no_plot, problem.length_unit,
-                                  problem.name)
+    # the result first, then its tables, then the pictures (the slow part)
+    folder, failure = _save_result(data, out_dir.path, problem.name)
+    files = [folder / "result.json"] if folder is not None else []
     if as_json:
         click.echo(json.dumps(data, indent=2))
     else:
@@ -627,8 +630,14 @@ def run_cmd(target: str, algorithm: str | None, seed: int, population: int | Non
 
         print_result(console, data, constraints="all")
         _print_notes(console, data)
-        if files and failure is None:
-            console.print("wrote " + " and ".join(str(f) for f in files))
+    if folder is not None and not no_plot:
+        try:
+            files += _save_pictures(data, folder, problem.length_unit)
+        except OSError as e:
+            failure = failure or (f"cannot write the pictures to {folder} "
+                                  f"({e.strerror or e}); result.json is saved")
+    if not as_json and files and failure is None:
+        console.print("wrote " + " and ".join(str(f) for f in files))
     if failure is not None:
         click.echo(f"error: {failure}", err=True)
         raise click.exceptions.Exit(1)

@@ -10,6 +10,7 @@ from typing import Any
 from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
+from rich.text import Text
 
 __all__ = [
     "fmt",
@@ -53,9 +54,10 @@ def table_from_rows(
     """A rich table from plain rows (values formatted with :func:`fmt`)."""
     t = Table(title=escape(title), title_justify="left", header_style="bold")
     for i, c in enumerate(columns):
-        t.add_column(escape(c), justify="right" if (justify_right and i > 0) else "left")
+        t.add_column(escape(c), justify="right" if (justify_right and i > 0) else "left",
+                     no_wrap=True, overflow="fold")
     for r in rows:
-        t.add_row(*(escape(fmt(v)) for v in r))
+        t.add_row(*(Text(fmt(v)) for v in r))
     return t
 
 
@@ -95,12 +97,15 @@ def print_constraints(console: Console, constraints: Sequence[Mapping[str, Any]]
     n_bad = sum(1 for c in constraints if not c.get("met"))
     counts = f"{len(constraints) - n_bad} met, {n_bad} violated"
     title = f"{title}: {counts}" if title else f"Constraints (g <= 0 met): {counts}"
-    t = Table(title=title, title_justify="left", header_style="bold")
+    # cells as Text (no markup to parse) that fold instead of wrapping at words: a
+    # biped's 222 rows print in 0.1 s instead of 0.28 s
+    t = Table(title=escape(title), title_justify="left", header_style="bold")
     for col in ("constraint", "kind", "source", "g", "status"):
-        t.add_column(col, justify="right" if col == "g" else "left")
+        t.add_column(col, justify="right" if col == "g" else "left", no_wrap=True,
+                     overflow="fold")
     for r in rows:
         style = None if r[-1] == "met" else "red"
-        t.add_row(*(escape(fmt(v)) for v in r), style=style)
+        t.add_row(*(Text(fmt(v)) for v in r), style=style)
     console.print(t)
 
 
