@@ -56,8 +56,8 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["AUTO_AFTER", "CHUNK", "PARALLEL_MIN", "available", "backend", "place",
-           "set_backend", "summary", "threads", "use_compiled"]
+__all__ = ["AUTO_AFTER", "CHUNK", "PARALLEL_MIN", "available", "backend", "compiled",
+           "parallel_ok", "place", "set_backend", "summary", "threads", "use_compiled"]
 
 #: Joint positions (designs × positions × moving placements) a process places with
 #: numpy before ``auto`` turns to the compiled loop (about 0.5–1 s of numpy work).
@@ -80,6 +80,7 @@ _mode: str | None = None
 _placed = 0  # joint positions placed with numpy in this process (auto mode)
 _threads: int | None = None
 _kernels: tuple[Any, Any] | None = None
+_compiled: dict[Any, tuple[Any, Any]] = {}
 _lock = threading.Lock()
 prange = range  # numba.prange once compiled (the loop's global; plain Python: range)
 
@@ -187,23 +188,39 @@ def summary() -> str:
     return f"auto: numpy, then {what}" if mode == "auto" else f"numba: {what}"
 
 
-def _compile() -> tuple[Any, Any]:
-    global _kernels, prange
+def compiled(fn: Any) -> tuple[Any, Any]:
+    """The serial and the threaded compiled versions of ``fn`` (built once, cached on
+    disk), with this backend's options: NaN/inf as numpy gives them (no Python
+    exceptions on division), no fast-math, the GIL released."""
+    global prange
     with _lock:
-        if _kernels is None:
+        got = _compiled.get(fn)
+        if got is None:
             import numba
 
             prange = numba.prange
             opts = {"cache": True, "error_model": "numpy", "nogil": True}
-            serial = numba.njit(**opts)(_place_loop)
+            serial = numba.njit(**opts)(fn)
             # numba's cache is keyed by the function's name, not by its options: the
             # threaded variant is a copy under its own name, or it would load the serial one
-            twin = types.FunctionType(_place_loop.__code__, _place_loop.__globals__,
-                                      "_place_loop_threaded")
-            twin.__qualname__ = "_place_loop_threaded"
-            parallel = numba.njit(parallel=True, **opts)(twin)
-            _kernels = (serial, parallel)
+            twin = types.FunctionType(fn.__code__, fn.__globals__, f"{fn.__name__}_threaded")
+            twin.__qualname__ = f"{fn.__qualname__}_threaded"
+            got = _compiled[fn] = (serial, numba.njit(parallel=True, **opts)(twin))
+    return got
+
+
+def _compile() -> tuple[Any, Any]:
+    global _kernels
+    if _kernels is None:
+        _kernels = compiled(_place_loop)
     return _kernels
+
+
+def parallel_ok(work: int) -> bool:
+    """Whether a call of ``work`` elements runs the threaded variant (see the module
+    docstring: more than one thread asked for, a large enough call, the main thread)."""
+    return (work >= PARALLEL_MIN and threads() > 1
+            and threading.current_thread() is threading.main_thread())
 
 
 def place(ops: np.ndarray, static_rows: np.ndarray, static_xy: np.ndarray,
@@ -247,9 +264,7 @@ def place(ops: np.ndarray, static_rows: np.ndarray, static_xy: np.ndarray,
     ci = 1 if q.shape[1] == n and n > 1 else 0
     has_phase = phase is not None
     ph = phase if phase is not None else np.zeros(1)
-    parallel_ok = (n * p >= PARALLEL_MIN and threads() > 1
-                   and threading.current_thread() is threading.main_thread())
-    kernel = parallel if parallel_ok else serial
+    kernel = parallel if parallel_ok(n * p) else serial
     kernel(ops, static_rows, static_xy, const, q, ci, ph, has_phase, xy, rad, aux, CHUNK)
     return xy, rad, aux
 

@@ -527,6 +527,12 @@ class OrderedInputs:
         return self._motion
 
 
+def _use_compiled(work: int) -> bool:
+    from .jit import use_compiled
+
+    return use_compiled(work)
+
+
 def _ordered_dp(E: FloatArray) -> FloatArray:
     """The dynamic programme of a monotone assignment of m targets to W window samples.
 
@@ -612,12 +618,16 @@ def solve_ordered_inputs(
     M = grid.size
     dirs = {"either": (1.0, -1.0), "ccw": (1.0,), "cw": (-1.0,)}[direction]
     bound = program.bind(X)
+    compiled = _use_compiled(n * m * M * len(dirs))  # the assignment (jit_ordered)
     with np.errstate(**_QUIET):
         ms = bound(grid)
-        D = _d2(ms.x[point][:, None, :], ms.y[point][:, None, :],
-                z.real[None, :, None], z.imag[None, :, None])  # (n, m, M)
+        if compiled:  # the distance table is formed per design inside the loop
+            d0 = _d2(ms.x[point], ms.y[point], z.real[0], z.imag[0])
+        else:
+            D = _d2(ms.x[point][:, None, :], ms.y[point][:, None, :],
+                    z.real[None, :, None], z.imag[None, :, None])  # (n, m, M)
+            d0 = D[:, 0, :]
         # start candidates: the best local minima of the first target's distance
-        d0 = D[:, 0, :]
         local = (d0 <= np.roll(d0, 1, axis=1)) & (d0 <= np.roll(d0, -1, axis=1)) & np.isfinite(d0)
         key = np.where(local, d0, np.inf)
         c = min(int(starts), M)
@@ -626,6 +636,12 @@ def solve_ordered_inputs(
         best_T = np.zeros((n, m))
         best_dir = np.ones(n)
         ar = np.arange(n)
+        if compiled:  # the same assignment, to the bit
+            from .jit_ordered import ordered_assignment
+
+            best_cost, best_T, best_dir = ordered_assignment(ms.x[point], ms.y[point], z, cand,
+                                                             dirs, grid, h)
+            dirs = ()
         for s in dirs:
             # window sample w of start j is grid index (j + s·w) mod M: a slice of the
             # doubled cycle (reversed for clockwise), gathered per design and candidate
