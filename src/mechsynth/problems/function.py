@@ -18,7 +18,10 @@ against the given ``function`` if one was given, else against the targets
 joined piecewise linearly.
 
 :func:`freudenstein_fourbar` solves Freudenstein's equation exactly through
-three precision points (a check of the problem and a starting design).
+three precision points (a check of the problem and a starting design);
+:func:`fit_freudenstein` fits it to all the points with the angle references
+of the crank and the rocker unknown (exact on targets from a four-bar), and
+the problem's starting designs come from both.
 """
 
 from __future__ import annotations
@@ -46,6 +49,7 @@ from .task import (
 __all__ = [
     "FunctionProblem",
     "chebyshev_points",
+    "fit_freudenstein",
     "freudenstein_fourbar",
     "mapped_function",
     "parse_function",
@@ -216,6 +220,104 @@ def freudenstein_fourbar(theta: ArrayLike, psi: ArrayLike, ground: float = 1.0
     return {"r1": d, "r2": float(a), "r3": b, "r4": float(c)}
 
 
+def _freudenstein_k(theta: NDArray[np.float64], psi: NDArray[np.float64]
+                    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """K1, K2, K3 of Freudenstein's equation through ``(M, N)`` pairs, least squares.
+
+    Returns ``K`` (M, 3) and the residual ``K1·cos ψ − K2·cos θ + K3 − cos(θ − ψ)``
+    (M, N); with three pairs the solve is exact (residual zero).
+    """
+    A = np.stack([np.cos(psi), -np.cos(theta), np.ones_like(theta)], axis=-1)
+    rhs = np.cos(theta - psi)
+    with np.errstate(all="ignore"):
+        K = np.einsum("mij,mj->mi", np.linalg.pinv(A), rhs)
+    return K, np.einsum("mni,mi->mn", A, K) - rhs
+
+
+def fit_freudenstein(inputs: ArrayLike, outputs: ArrayLike, alpha: ArrayLike,
+                     beta: ArrayLike, iterations: int = 40
+                     ) -> tuple[NDArray[np.float64], NDArray[np.float64],
+                                NDArray[np.float64], NDArray[np.float64]]:
+    """Angle references and Freudenstein's K1, K2, K3 fitted to all the pairs.
+
+    The crank at ``θ_k = x_k + α`` and the rocker at ``ψ_k = y_k + β`` with the
+    references α and β unknown: over all N pairs,
+    ``min Σ_k (K1·cos ψ_k − K2·cos θ_k + K3 − cos(θ_k − ψ_k))²``.  K1, K2, K3
+    enter linearly and are solved by least squares for given (α, β) (variable
+    projection); (α, β) by a damped Gauss–Newton search (Levenberg–Marquardt,
+    Kaufman's Jacobian) from each start, all starts at once.  With five pairs
+    the exact four-bars are isolated roots (residual at rounding level at
+    convergence); with four, a curve of them; with more, the least-squares fit.
+
+    Parameters
+    ----------
+    inputs, outputs : array_like (N,)
+        The pairs (radians), N >= 3.
+    alpha, beta : array_like (M,)
+        Starting references (radians).
+    iterations : int
+        Gauss–Newton steps.
+
+    Returns
+    -------
+    alpha, beta : ndarray (M,)
+        The references reached.
+    K : ndarray (M, 3)
+        K1, K2, K3 there; the four-bar (ground ``d``) is ``a = d/K1``,
+        ``c = d/K2``, ``b² = a² + c² + d² − 2ac·K3``, a negative ``a`` or ``c``
+        the link turned by π.
+    cost : ndarray (M,)
+        The sum of squared residuals.
+    """
+    x = np.asarray(inputs, dtype=float).reshape(1, -1)
+    y = np.asarray(outputs, dtype=float).reshape(1, -1)
+    al = np.array(alpha, dtype=float).reshape(-1)
+    be = np.array(beta, dtype=float).reshape(-1)
+    if al.shape != be.shape or x.shape != y.shape or x.size < 3:
+        raise ValueError("fit_freudenstein: N >= 3 pairs and as many alphas as betas")
+
+    def parts(al: NDArray[np.float64], be: NDArray[np.float64]) -> tuple[Any, ...]:
+        th, ps = x + al[:, None], y + be[:, None]
+        A = np.stack([np.cos(ps), -np.cos(th), np.ones_like(th)], axis=-1)
+        rhs = np.cos(th - ps)
+        P = np.linalg.pinv(A)
+        K = np.einsum("mij,mj->mi", P, rhs)
+        r = np.einsum("mni,mi->mn", A, K) - rhs
+
+        def perp(v: NDArray[np.float64]) -> NDArray[np.float64]:
+            return v - np.einsum("mni,mi->mn", A, np.einsum("mij,mj->mi", P, v))
+
+        s = np.sin(th - ps)
+        ja = perp(K[:, 1:2] * np.sin(th) + s)
+        jb = perp(-K[:, 0:1] * np.sin(ps) - s)
+        return r, ja, jb, K
+
+    with np.errstate(all="ignore"):
+        r, ja, jb, K = parts(al, be)
+        cost = np.sum(r * r, axis=1)
+        lam = np.full(al.size, 1e-3)
+        floor = 1e-26 * x.size  # rounding level: converged
+        for _ in range(iterations):
+            live = np.isfinite(cost) & (cost > floor) & (lam < 1e12)
+            if not np.any(live):
+                break
+            h11, h12, h22 = (np.sum(u * v, axis=1) for u, v in ((ja, ja), (ja, jb), (jb, jb)))
+            g1, g2 = np.sum(ja * r, axis=1), np.sum(jb * r, axis=1)
+            a11, a22 = h11 * (1 + lam) + 1e-300, h22 * (1 + lam) + 1e-300
+            det = a11 * a22 - h12 * h12
+            an = al - (a22 * g1 - h12 * g2) / det
+            bn = be - (a11 * g2 - h12 * g1) / det
+            an, bn = np.where(live, an, al), np.where(live, bn, be)
+            rn, jan, jbn, Kn = parts(np.nan_to_num(an), np.nan_to_num(bn))
+            cn = np.sum(rn * rn, axis=1)
+            ok = live & np.isfinite(cn) & (cn < cost)
+            al, be, cost = np.where(ok, an, al), np.where(ok, bn, be), np.where(ok, cn, cost)
+            r, ja, jb = (np.where(ok[:, None], u, v) for u, v in ((rn, r), (jan, ja), (jbn, jb)))
+            K = np.where(ok[:, None], Kn, K)
+            lam = np.where(ok, lam * 0.2, np.where(live, lam * 10.0, lam))
+    return al, be, K, cost
+
+
 def scale_free_normalisation(linkage: Linkage) -> dict[str, float]:
     """The variables a task on angles alone fixes: position, orientation, scale, and points.
 
@@ -326,15 +428,27 @@ class FunctionProblem(LinkageTask):
         self._psi = self.variables.index("psi0")
 
     def initial_designs(self, keep: int = 40) -> NDArray[np.float64] | None:
-        """Exact four-bars through triples of the precision points (Freudenstein), as starts.
+        """Four-bars from Freudenstein's equation through the precision points, as starts.
 
         For an output that is the rocker of the input four-bar loop.  The angle
-        references are free (where the crank and the rocker are when x and y are
-        zero), so for a grid of crank offsets α and rocker offsets β (every 30°)
-        and triples of the points (first–middle–last first) Freudenstein's
-        equation is solved for θ = x + α, ψ = y + β; a negative length means the
-        link points the other way (its angle + π).  The ``keep`` best by the
-        objective (one vectorised evaluation) are returned; None otherwise.
+        references α (the crank's angle from the ground line when x is zero) and
+        β (the rocker's when y is zero) are unknowns, as the problem's
+        ``theta2_start`` and ``psi0`` are.  Two kinds of start:
+
+        * all the points, references solved (four points or more): from a grid
+          of (α, β) every 15° over [0, π)² (the equation is π-periodic in each
+          once the signs of K1, K2, K3 are free), a damped Gauss–Newton search
+          on (α, β) with K1, K2, K3 solved by least squares over all pairs
+          inside (:func:`fit_freudenstein`).  On targets from a four-bar it ends
+          on the exact four-bars (the equation's residual at rounding level);
+          on others, at the best four-bars of the equation;
+        * triples of the points (first–middle–last first), exact through three
+          of them for a grid of α and β every 30°.
+
+        A negative length means the link points the other way (its angle + π);
+        both circuits are tried.  The ``keep`` best by the objective (one
+        vectorised evaluation, feasible first, duplicates dropped) are returned;
+        None otherwise.
         """
         if not self._loops:
             return None
@@ -351,44 +465,68 @@ class FunctionProblem(LinkageTask):
         import itertools
 
         n = self.n_points
+        xs, ys = self.inputs, self.outputs
         triples = list(itertools.combinations(range(n), 3))
         triples.sort(key=lambda t: -(t[2] - t[0]) - 0.01 * min(t[1] - t[0], t[2] - t[1]))
+        alphas, betas, ks = [], [], []
+        # triples of the points, exact through three, on a 30° grid of references
+        g = np.radians(np.arange(0, 360, 30))
+        a0, b0 = (v.ravel() for v in np.meshgrid(g, g))
+        for t in triples[:4]:
+            ti = list(t)
+            k, _ = _freudenstein_k(xs[ti][None, :] + a0[:, None], ys[ti][None, :] + b0[:, None])
+            alphas.append(a0)
+            betas.append(b0)
+            ks.append(k)
+        # all the points, the references solved
+        if n >= 4:
+            g = np.radians(np.arange(0, 180, 15))
+            a1, b1 = (v.ravel() for v in np.meshgrid(g, g))
+            a1, b1, k, _ = fit_freudenstein(xs, ys, a1, b1)
+            alphas.append(a1)
+            betas.append(b1)
+            ks.append(k)
+        alpha, beta, K = np.concatenate(alphas), np.concatenate(betas), np.concatenate(ks)
+        with np.errstate(all="ignore"):
+            a, c = 1.0 / K[:, 0], 1.0 / K[:, 1]  # ground 1
+            b2 = a * a + c * c + 1.0 - 2.0 * a * c * K[:, 2]
+            ok = np.isfinite(a) & np.isfinite(c) & (a != 0) & (c != 0) & (b2 > 0)
+        a, c, b2, alpha, beta = a[ok], c[ok], b2[ok], alpha[ok], beta[ok]
+        if a.size == 0:
+            return None
         base = np.clip(np.array([self.program.variable(v).default or 0.0
                                  if v in self.program.columns else 0.0
                                  for v in self.variables]), self.lower, self.upper)
         col = {v: i for i, v in enumerate(self.variables)}
         signs = [col[v.name] for v in self.program.variables
                  if v.kind == "sign" and v.name in col]
-        offsets = np.radians(np.arange(0, 360, 30))
-        out = []
-        with np.errstate(all="ignore"):
-            for t in triples[:4]:
-                xi, yi = self.inputs[list(t)], self.outputs[list(t)]
-                for a, b in itertools.product(offsets, offsets):
-                    try:
-                        sol = freudenstein_fourbar(xi + a, yi + b, ground=1.0)
-                    except np.linalg.LinAlgError:
-                        continue
-                    if not all(np.isfinite(v) and v != 0 for v in sol.values()):
-                        continue
-                    crank_flip = math.pi if sol["r2"] < 0 else 0.0
-                    rocker_flip = math.pi if sol["r4"] < 0 else 0.0
-                    for sign in (1.0, -1.0):
-                        x = base.copy()
-                        for key, var in names.items():
-                            x[col[var]] = abs(sol[key])
-                        x[col["theta2_start"]] = self.inputs[0] + a + crank_flip
-                        x[self._psi] = float(wrap(-b + rocker_flip))
-                        for i in signs:
-                            x[i] = sign
-                        if np.all((x >= self.lower) & (x <= self.upper)):
-                            out.append(x)
-        if not out:
+        X = np.repeat(base[None, :], a.size, axis=0)
+        X[:, col[names["r2"]]] = np.abs(a)
+        X[:, col[names["r3"]]] = np.sqrt(b2)
+        X[:, col[names["r4"]]] = np.abs(c)
+        # the crank's start in [0, 2π), the output's reference in (−π, π], by turns
+        # into the bounds if they exclude that
+        tau = 2 * math.pi
+        for j, v in ((col["theta2_start"],
+                      np.mod(xs[0] + alpha + np.where(a < 0, math.pi, 0.0), tau)),
+                     (self._psi, wrap(beta + np.where(c < 0, math.pi, 0.0)))):
+            lo, hi = self.lower[j], self.upper[j]
+            v = np.where(v < lo, v + tau * np.ceil((lo - v) / tau), v)
+            X[:, j] = np.where(v > hi, v - tau * np.ceil((v - hi) / tau), v)
+        Xs = []
+        for sign in (1.0, -1.0):
+            Y = X.copy()
+            Y[:, signs] = sign
+            Xs.append(Y)
+        X = np.concatenate(Xs)
+        X = X[np.all((X >= self.lower) & (X <= self.upper), axis=1)]
+        if X.shape[0] == 0:
             return None
-        X = np.array(out)
         ev = self.evaluate(X)
         order = np.lexsort((ev.f, ~ev.feasible))
-        return X[order[:keep]]
+        X = X[order]
+        _, first = np.unique(np.round(X, 6), axis=0, return_index=True)
+        return X[np.sort(first)[:keep]]
 
     def settings(self) -> dict[str, Any]:
         """JSON-able settings that rebuild this problem."""
@@ -433,12 +571,13 @@ class FunctionProblem(LinkageTask):
             else math.inf,
         }
         units = {"objective": "rad²", **{k: "deg" for k in metrics if k != "objective"}}
-        psi = ctx.motion.link_angle(self.output)[0] - x[self._psi]
+        # generated angles shown on the turn of their targets (the errors are wrapped)
+        psi = _near(ctx.motion.link_angle(self.output)[0] - x[self._psi], self.outputs)
         points = [PointPair.make(k + 1, (deg(self.inputs[k]), deg(self.outputs[k])),
                                  (deg(self.inputs[k]), deg(float(psi[k])))
                                  if np.isfinite(psi[k]) else None)
                   for k in range(self.n_points)]
-        gen = m.link_angle(self.output)[0] - x[self._psi]
+        gen = _near(m.link_angle(self.output)[0] - x[self._psi], ref)
         curves = {"output": [(deg(a), deg(b)) for a, b in zip(xs, gen, strict=True)
                              if np.isfinite(b)],
                   "function": [(deg(a), deg(b)) for a, b in zip(xs, ref, strict=True)
@@ -459,3 +598,9 @@ class FunctionProblem(LinkageTask):
                             points=points, curves=curves, poses=poses,
                             constraints=constraint_rows(self.constraints, ev.g[0]),
                             details=details)
+
+
+def _near(angle: NDArray[np.float64], ref: ArrayLike) -> NDArray[np.float64]:
+    """``angle`` moved by whole turns to within half a turn of ``ref`` (NaN stays NaN)."""
+    ref = np.asarray(ref, dtype=float)
+    return ref + (np.remainder(angle - ref + np.pi, 2.0 * np.pi) - np.pi)

@@ -1,0 +1,77 @@
+"""Function generation's Freudenstein seeds with unknown angle references.
+
+Targets measured from the first pair (as ``benchmarks/bench_tasks.py`` makes
+them) leave the crank's and the rocker's angle references unknown; the seeds
+must find them, not only when they lie on a grid (they did only for references
+0 or π of the rocker: the seed's ``psi0`` had the wrong sign).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from mechsynth.algorithms import get_algorithm
+from mechsynth.kinematics.library import load_linkage
+from mechsynth.problems.function import FunctionProblem, fit_freudenstein, mapped_function
+from mechsynth.run import run
+
+PROG = load_linkage("fourbar").compile()
+X0 = PROG.default_design()
+START = 0.2  # the crank at the first pair (rad): off any 15° or 30° grid
+
+
+def _relative_targets(n: int, span_deg: float = 120.0) -> tuple[np.ndarray, np.ndarray]:
+    """n pairs of the default four-bar, input and output measured from the first."""
+    q = np.linspace(START, START + math.radians(span_deg), n)
+    psi = PROG(X0[None, :], q).link_angle("rocker")[0]
+    return np.c_[q - q[0], np.unwrap(psi - psi[0])], psi
+
+
+@pytest.mark.parametrize("n", [3, 4, 5, 7])
+def test_seeds_are_exact_on_targets_from_a_four_bar(n):
+    """The best seed is an exact, feasible four-bar (the references were unknown)."""
+    t, _ = _relative_targets(n)
+    prob = FunctionProblem(t)
+    X = prob.initial_designs()
+    assert X is not None and len(X) <= 40
+    ev = prob.evaluate(X)
+    assert ev.feasible[0] and ev.f[0] <= 1e-20
+    assert len(np.unique(np.round(X, 6), axis=0)) == len(X)  # no duplicates
+
+
+def test_fit_freudenstein_finds_the_references_and_the_four_bar():
+    t, psi = _relative_targets(5)
+    g = np.radians(np.arange(0, 180, 15))
+    a0, b0 = (v.ravel() for v in np.meshgrid(g, g))
+    al, be, K, cost = fit_freudenstein(t[:, 0], t[:, 1], a0, b0)
+    # the default design: crank 0.4, coupler 1, rocker 0.8, ground 1, references
+    # (START, psi[0]), up to π in each (the sign of the link then flips)
+    hit = (cost <= 1e-24) & (np.abs(np.sin(al - START)) <= 1e-6) & \
+        (np.abs(np.sin(be - psi[0])) <= 1e-6)
+    assert hit.any()
+    k = K[np.flatnonzero(hit)[0]]
+    a, c = 1 / k[0], 1 / k[1]
+    assert abs(a) == pytest.approx(0.4, rel=1e-6) and abs(c) == pytest.approx(0.8, rel=1e-6)
+    assert a * a + c * c + 1 - 2 * a * c * k[2] == pytest.approx(1.0, rel=1e-6)
+
+
+def test_function_run_on_relative_targets_reaches_zero():
+    """The bench's four-bar function cell, a small budget: every seed reaches 0."""
+    t, _ = _relative_targets(5)
+    prob = FunctionProblem(t)
+    for seed in (1, 2):
+        r = run(prob, get_algorithm("lshade", max_evaluations=3000), seed=seed)
+        assert r.feasible and r.objective <= 1e-12
+
+
+def test_logarithm_generator_example_is_not_stuck_at_the_bound():
+    """``mechsynth example function`` (seed 1, 20,000 evaluations) ended at 1.99° with the
+    crank at its upper bound; from the fitted seeds it ends near 0.38°."""
+    t, expr = mapped_function("log10(x)", (1.0, 10.0), (0.0, math.radians(90)),
+                              (0.0, math.radians(60)), 5)
+    prob = FunctionProblem(t, function=expr)
+    r = run(prob, get_algorithm("lshade", max_evaluations=20000), seed=1)
+    assert r.feasible and r.metrics["max_error_deg"] <= 1.0
