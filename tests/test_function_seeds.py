@@ -75,3 +75,17 @@ def test_logarithm_generator_example_is_not_stuck_at_the_bound():
     prob = FunctionProblem(t, function=expr)
     r = run(prob, get_algorithm("lshade", max_evaluations=20000), seed=1)
     assert r.feasible and r.metrics["max_error_deg"] <= 1.0
+
+
+def test_report_shows_generated_angles_on_their_targets_turn():
+    """A design whose output link is a whole turn off in its raw angle: the report's
+    generated angles (points, curve) lie within half a turn of the targets, as the errors."""
+    t, _ = _relative_targets(5)
+    prob = FunctionProblem(t)
+    x = np.array(prob.initial_designs()[0], dtype=float)
+    x[prob.variables.index("psi0")] += 2 * np.pi
+    rep = prob.report(x)
+    for p in rep.points:
+        assert p.generated is not None and abs(p.generated[1] - p.target[1]) <= 180.0
+    ref = dict(rep.curves["function"])
+    assert all(abs(b - ref[a]) <= 180.0 for a, b in rep.curves["output"] if a in ref)
