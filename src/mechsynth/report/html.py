@@ -7,7 +7,11 @@ a slider (play, pause, speed), the ground link hatched, the tracked point's
 full-cycle curve, the targets with the error of each drawn as a segment, and
 tables of the design, the metrics, the precision points paired with the
 targets, every constraint (value, kind, source, met) and the history as a plot.
-Hovering a joint or a link names it and gives its length.
+Hovering a joint or a link names it and gives its length.  A knee result with
+the knee suite (``report.knee_suite``) also shows its stability diagram
+(:mod:`.knee_stability`: the TKA and load lines, the zone of voluntary control,
+the ICR path coloured by its margin to the zone, and the ICR at the slider's
+input while the knee flexes within the path's range); other pages have none.
 
 The drawing's SVG coordinates are the model's own (lengths in the result's
 unit, y up through one flipping transform), so a test can read each joint's
@@ -26,6 +30,7 @@ from pathlib import Path
 from typing import Any
 
 from ..problems.report import DesignReport
+from .knee_stability import STABILITY_HTML, STABILITY_JS, stability_data
 
 __all__ = ["CONTROLS_HTML", "ERRORS_JS", "LINKAGE_JS", "linkage_data", "write_html"]
 
@@ -41,13 +46,17 @@ th{background:#f4f4f4} td:first-child,th:first-child{text-align:left}
 tr.bad td{color:#b00;font-weight:600}
 .grid{display:grid;grid-template-columns:1fr 1fr;gap:1em}
 .note{color:#555} #errors{color:#b00}
+svg.stab{border:1px solid #ccc;background:#fff;width:100%;height:560px}
+.legend{font-size:12px;display:flex;flex-wrap:wrap;gap:.2em 1.2em;margin:.4em 0}
+.legend .item{display:inline-flex;align-items:center;gap:.3em}
 """
 
 #: the linkage viewer, shared by every page that draws a design (this one, the study
 #: and front pages of :mod:`.html_collections`): ``mechsynthLinkage(svg, L, ui)``
 #: draws the design ``L`` (:func:`linkage_data`) into ``svg`` and wires the controls
-#: ``ui`` (slider, play, speed, angle, missing); it returns ``{draw(k), n}``.  Called
-#: again on the same ``svg`` it starts afresh (the previous timer stopped).
+#: ``ui`` (slider, play, speed, angle, missing; optional ``onframe(k)``, called after
+#: each frame is drawn); it returns ``{draw(k), n}``.  Called again on the same
+#: ``svg`` it starts afresh (the previous timer stopped).
 LINKAGE_JS = r"""
 function mechsynthLinkage(svg, L, ui){
 const NS = 'http://www.w3.org/2000/svg';
@@ -133,6 +142,7 @@ function draw(k){
   ui.missing.textContent = Object.keys(f.joints).length < L.nJoints ? ' (not assembled here)'
     : '';
   ui.slider.value = k; current = k;
+  if (ui.onframe) ui.onframe(k);
 }
 ui.slider.max = n - 1;
 ui.slider.oninput = () => draw(+ui.slider.value);
@@ -168,9 +178,11 @@ _SCRIPT = r"""
 (function(){
 const D = JSON.parse(document.getElementById('data').textContent);
 const NS = 'http://www.w3.org/2000/svg';
+const ui = """ + CONTROLS_JS + r""";
+if (D.stability) mechsynthStabilityPanel(D.stability, ui);
 const V = mechsynthLinkage(document.getElementById('stage'), {cycle: D.cycle,
   targets: D.report.points.targets, generated: D.report.points.generated, unit: D.unit,
-  ground: D.ground, groundLink: D.groundLink, nJoints: D.nJoints}, """ + CONTROLS_JS + r""");
+  ground: D.ground, groundLink: D.groundLink, nJoints: D.nJoints}, ui);
 const m = /frame=(\d+)/.exec(location.hash);
 V.draw(m ? Math.min(+m[1], V.n - 1) : 0);
 // the convergence history
@@ -314,6 +326,9 @@ def write_html(result: Mapping[str, Any], cycle: Mapping[str, Any],
         "groundLink": drawing["groundLink"],
         "nJoints": drawing["nJoints"],
     }
+    stability = stability_data(result, cycle)
+    if stability is not None:
+        data["stability"] = stability
     blob = json.dumps(data, allow_nan=False, separators=(",", ":")).replace("</", "<\\/")
     title = f"{result.get('problem')} / {result.get('algorithm', 'evaluate')}"
     choices = rep.details.get("choices") or {}
@@ -347,6 +362,7 @@ def write_html(result: Mapping[str, Any], cycle: Mapping[str, Any],
 <p class="note">Dashed: the tracked point over a full cycle; red: the targets and each error;
 hatched: the ground. Hover a joint or a link for its name and size (lengths in
 {html.escape(unit)}).</p>
+{STABILITY_HTML if stability is not None else ""}
 <div class="grid"><div><h2>Design</h2>{_table(["variable", "value", "meaning"], design)}</div>
 <div><h2>Metrics</h2>{_table(["metric", "value", "unit"], metrics)}
 <h2>Convergence (best feasible objective, log10, against evaluations)</h2>
@@ -359,7 +375,7 @@ hatched: the ground. Hover a joint or a link for its name and size (lengths in
         [not c.met for c in rep.constraints])}
 <h2>Provenance</h2>{_table(["", "value"], prov)}
 <script type="application/json" id="data">{blob}</script>
-<script>{LINKAGE_JS}{_SCRIPT}</script>
+<script>{LINKAGE_JS}{STABILITY_JS if stability is not None else ""}{_SCRIPT}</script>
 </body></html>
 """
     out = Path(path)

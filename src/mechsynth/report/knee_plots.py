@@ -33,30 +33,9 @@ import numpy as np
 from matplotlib.colors import TwoSlopeNorm
 
 from ..problems.report import DesignReport
+from .knee_stability import _arr, _at_height, _Frame, _intersect, _pts, _shifted
 
 __all__ = ["plot_knee"]
-
-
-def _arr(v: Any) -> np.ndarray:
-    return np.array([np.nan if e is None else e for e in (v or [])], dtype=float)
-
-
-def _pts(v: Any) -> np.ndarray:
-    out = np.array([[np.nan, np.nan] if p is None else p for p in (v or [])], dtype=float)
-    return out.reshape(-1, 2)
-
-
-class _Frame:
-    """Shank-frame points to the anatomical frame (anterior, proximal) about K."""
-
-    def __init__(self, ks: Mapping[str, Any]) -> None:
-        self.k = np.array(ks["leg"]["knee_reference"], dtype=float)
-        self.a = np.array(ks["anterior"], dtype=float)
-        self.u = np.array(ks["proximal"], dtype=float)
-
-    def __call__(self, p: Any) -> np.ndarray:
-        q = np.asarray(p, dtype=float).reshape(-1, 2) - self.k
-        return np.stack([q @ self.a, q @ self.u], axis=1)
 
 
 def _line(ax: Any, p0: np.ndarray, p1: np.ndarray, lo: float, hi: float, **kw: Any) -> None:
@@ -66,32 +45,6 @@ def _line(ax: Any, p0: np.ndarray, p1: np.ndarray, lo: float, hi: float, **kw: A
         return
     t = (np.array([lo, hi]) - p0[1]) / d[1]
     ax.plot(p0[0] + t * d[0], p0[1] + t * d[1], **kw)
-
-
-def _shifted(foot: np.ndarray, hip: np.ndarray, d: float, side: float) -> np.ndarray:
-    """A point of the load line through ``foot`` passing ``d`` anterior (side +1) or
-    posterior (-1) of ``hip`` (anatomical frame: anterior is +x)."""
-    r = hip - foot
-    L = float(np.hypot(*r))
-    b = math.asin(min(d / L, 1.0)) if L > 0 else 0.0
-    c, s = math.cos(-side * b), math.sin(-side * b)
-    e = np.array([r[0] * c - r[1] * s, r[0] * s + r[1] * c]) / L
-    return foot + e * L
-
-
-def _intersect(p0: np.ndarray, p1: np.ndarray, q0: np.ndarray, q1: np.ndarray) -> np.ndarray:
-    d1, d2 = p1 - p0, q1 - q0
-    den = d1[0] * d2[1] - d1[1] * d2[0]
-    if abs(den) < 1e-12:
-        return np.array([np.nan, np.nan])
-    t = ((q0[0] - p0[0]) * d2[1] - (q0[1] - p0[1]) * d2[0]) / den
-    return p0 + t * d1
-
-
-def _at_height(p0: np.ndarray, p1: np.ndarray, y: float) -> np.ndarray:
-    d = p1 - p0
-    t = (y - p0[1]) / d[1] if abs(d[1]) > 1e-12 else np.nan
-    return p0 + t * d
 
 
 def _draw_links(ax: Any, joints: Mapping[str, Any], links: Mapping[str, Any], colour: str,
