@@ -19,9 +19,24 @@ default 50,000 per variable) over ``--seeds`` seeds.  Success: the run is
 feasible and its error is at most 1e-8 — the objective over the targets'
 ``scale²`` (path, motion; ``scale = ptp(x) + ptp(y)``), the objective in rad²
 (function), the shape error (curve).  Printed per cell: successes, median and
-worst error, median wall time.  Peers (pylinkage's four-bar motion and
-function synthesis) are not run here: pylinkage is not installed by the
-project, and its exact 3–5-pose synthesis is a different method.
+worst error, median wall time.
+
+Peers
+-----
+Where a peer has the same task — pylinkage's four-bar motion generation
+(Burmester, 3–5 poses) and function generation (Freudenstein) — it runs in the
+same run on the same targets, a ``peer`` row under the four-bar motion and
+function cells (:mod:`peer_pylinkage_tasks`): the number of solutions it
+returned, the error of its best one by the same figure (its four-bar written
+as a design vector of the cell's problem and evaluated there), whether that
+four-bar is valid (feasible in the cell's problem: assembled at every target,
+on one circuit, within the defect constraints; else what fails), the wall time
+of its call.  Its method is exact synthesis through the 3–5 positions (a grid
+search for 5 poses, least squares on Freudenstein's equation for more than 3
+pairs, absolute angles), deterministic, without defect checks: a different
+method, run for comparison.  pylinkage is not a dependency of the project;
+``pip install pylinkage==1.3.0`` to run it (without it one line says the peers
+are skipped); ``--no-peers`` leaves them out.
 
 Run
 ---
@@ -29,12 +44,14 @@ Run
 
     python benchmarks/bench_tasks.py                    # 10 seeds, 60,000 evaluations
     python benchmarks/bench_tasks.py --seeds 3 --only fourbar --tasks path,curve
+    python benchmarks/bench_tasks.py --seeds 2 --only fourbar --tasks motion,function
 """
 
 from __future__ import annotations
 
 import argparse
 import datetime
+import importlib.util
 import math
 import os
 import platform
@@ -52,6 +69,10 @@ from mechsynth.run import run
 
 LINKAGES = ("fourbar", "watt2", "stephenson3")
 TASKS = ("path", "motion", "function", "curve")
+#: the cells a peer has the same task for (pylinkage's four-bar synthesis).
+PEER_CELLS = (("motion", "fourbar"), ("function", "fourbar"))
+#: the crank angle of the function targets' first input (the default design's).
+FUNCTION_START = 0.2
 
 
 def build(task: str, name: str) -> tuple[Any, str]:
@@ -75,7 +96,7 @@ def build(task: str, name: str) -> tuple[Any, str]:
         z, a = m.point(tracked)[0], m.link_angle(link)[0]
         return MotionProblem(np.c_[z.real, z.imag, a], linkage=name, link=link), "f/scale²"
     if task == "function":
-        q = np.linspace(0.2, 0.2 + math.radians(120), 5)
+        q = np.linspace(FUNCTION_START, FUNCTION_START + math.radians(120), 5)
         probe = FunctionProblem(np.c_[q, np.linspace(0.0, 0.5, 5)], linkage=name)
         psi = prog(x, q).link_angle(probe.output)[0]
         y = np.unwrap(psi - psi[0])
@@ -106,6 +127,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--max-evals", type=int, default=60_000)
     ap.add_argument("--only", default=",".join(LINKAGES), help="linkages, NAME[,NAME]")
     ap.add_argument("--tasks", default=",".join(TASKS), help="tasks, TASK[,TASK]")
+    ap.add_argument("--no-peers", action="store_true",
+                    help="leave out pylinkage's four-bar motion/function synthesis")
     a = ap.parse_args(argv[1:])
     names = [s for s in a.only.split(",") if s]
     tasks = [s for s in a.tasks.split(",") if s]
@@ -119,6 +142,18 @@ def main(argv: list[str] | None = None) -> int:
     print(f"  command: python {' '.join(argv)}")
     print(f"  lshade, {a.max_evals} evaluations, seeds 0..{a.seeds - 1}; success: feasible and "
           "error <= 1e-8")
+    peers = None
+    if not a.no_peers and any((t, n) in PEER_CELLS for t in tasks for n in names):
+        if importlib.util.find_spec("pylinkage") is None:
+            print("  peers skipped: pylinkage is not installed (pip install pylinkage==1.3.0) "
+                  "— its four-bar motion/function synthesis is not run")
+        else:
+            sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+            import peer_pylinkage_tasks as peers
+
+            print(f"  peers: pylinkage {peers.version()} four-bar synthesis on the same "
+                  "targets; peer rows: solutions returned, best one's error (same figure), "
+                  "wall time of its call")
     print(f"{'task':9s} {'linkage':12s} {'D':>3s} {'success':>8s} {'median':>10s} "
           f"{'worst':>10s} {'time [s]':>9s}  error")
     for task in tasks:
@@ -134,6 +169,9 @@ def main(argv: list[str] | None = None) -> int:
             print(f"{task:9s} {name:12s} {prob.dim:3d} {ok:>4d}/{a.seeds:<3d} "
                   f"{statistics.median(errs):10.2e} {max(errs):10.2e} "
                   f"{statistics.median(times):9.1f}  {what}", flush=True)
+            if peers is not None and (task, name) in PEER_CELLS:
+                for line in peers.peer_lines(task, prob, what, start=FUNCTION_START):
+                    print(line, flush=True)
     return 0
 
 
