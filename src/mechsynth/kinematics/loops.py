@@ -75,10 +75,13 @@ def solve_trig(
 def cos_sin(theta: ArrayLike) -> tuple[FloatArray, FloatArray]:
     """``(cos θ, sin θ)`` from one tangent of the half angle.
 
-    numpy's ``tan`` is SIMD-vectorised while ``cos``/``sin`` are scalar (about 8x
-    slower each, ../shared/performance.md), so with ``t = tan(θ/2)``:
-    ``cos θ = (1 − t²)/(1 + t²)``, ``sin θ = 2t/(1 + t²)``.  Absolute errors stay
-    at the 1e-16 level, also near θ = π where ``t`` is huge.
+    One transcendental call instead of two: with ``t = tan(θ/2)``,
+    ``cos θ = (1 − t²)/(1 + t²)``, ``sin θ = 2t/(1 + t²)``.  (Some numpy builds
+    vectorise ``tan`` while ``cos``/``sin`` stay scalar, ../shared/performance.md;
+    on numpy 2.4 here all three call the C library, 14–18 ns an element.)  Absolute
+    errors stay at the 1e-16 level, also near θ = π where ``t`` is huge.  The
+    compiled backend (:mod:`~mechsynth.kinematics.jit`) computes the same
+    expression with the same ``tan``.
     """
     t = np.tan(0.5 * np.asarray(theta, dtype=float))
     t2 = t * t
