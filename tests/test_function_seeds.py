@@ -89,3 +89,55 @@ def test_report_shows_generated_angles_on_their_targets_turn():
         assert p.generated is not None and abs(p.generated[1] - p.target[1]) <= 180.0
     ref = dict(rep.curves["function"])
     assert all(abs(b - ref[a]) <= 180.0 for a, b in rep.curves["output"] if a in ref)
+
+
+def _six_bar_targets(name: str) -> tuple[np.ndarray, str]:
+    """The bench's six-bar function targets: the default output's angle at 5 inputs
+    over 120° of crank, from the library design, input and output from the first."""
+    prog = load_linkage(name).compile()
+    out = FunctionProblem([[0, 0], [0.1, 0.1], [0.2, 0.3]], linkage=name).output
+    q = np.linspace(START, START + math.radians(120), 5)
+    psi = prog(prog.default_design()[None, :], q).link_angle(out)[0]
+    return np.c_[q - q[0], np.unwrap(psi - psi[0])], out
+
+
+@pytest.mark.parametrize("name", ["stephenson3", "watt2"])
+def test_six_bar_seeds_are_exact_and_feasible(name):
+    """The default output of both six-bars is the input four-bar's rocker (the second
+    dyad moves nothing of it), so an exact four-bar seed is an exact six-bar once the
+    rest assembles.  It did not: the Stephenson III's seeds kept the library's unscaled
+    dyad (ground 4 there, 1 here: transmission_min[G] failed on the exact ones, the best
+    feasible seed at 1.6e-5 rad²); the Watt II's ground pivot D at free coordinates
+    gave no seeds at all."""
+    t, out = _six_bar_targets(name)
+    prob = FunctionProblem(t, linkage=name)
+    assert prob.output == out == "rocker"
+    X = prob.initial_designs()
+    assert X is not None
+    ev = prob.evaluate(X)
+    assert ev.feasible[0] and ev.f[0] <= 1e-20
+
+
+@pytest.mark.parametrize("name", ["stephenson3", "watt2"])
+def test_six_bar_seed_places_the_second_dyad(name):
+    """Targets from another four-bar (crank 0.54, coupler 1.01, rocker 1.25, ground 1;
+    113° from 2.5 rad): the library's dyad, only scaled, leaves the best Stephenson III
+    seed at 4e-5 rad²; placed anew along the arc of E it is exact and feasible."""
+    x = X0.copy()
+    for k, v in (("r2", 0.54), ("r3", 1.01), ("r4", 1.25)):
+        x[PROG.columns.index(k)] = v
+    q = np.linspace(2.5, 2.5 + math.radians(113), 5)
+    psi = PROG(x[None, :], q).link_angle("rocker")[0]
+    prob = FunctionProblem(np.c_[q - q[0], np.unwrap(psi - psi[0])], linkage=name)
+    ev = prob.evaluate(prob.initial_designs())
+    assert ev.feasible[0] and ev.f[0] <= 1e-20
+
+
+@pytest.mark.parametrize("name", ["stephenson3", "watt2"])
+def test_six_bar_function_run_reaches_zero(name):
+    """The bench's six-bar function cells, a small budget (0/10 and about 2/5 of the
+    seeds succeeded at 60,000 evaluations before)."""
+    t, _ = _six_bar_targets(name)
+    prob = FunctionProblem(t, linkage=name)
+    r = run(prob, get_algorithm("lshade", max_evaluations=3000), seed=1)
+    assert r.feasible and r.objective <= 1e-12

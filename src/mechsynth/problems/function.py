@@ -35,7 +35,7 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..kinematics.linkage import Linkage, Rigid
+from ..kinematics.linkage import RRR, Ground, GroundPolar, Linkage, LinkageError, Rigid
 from .motion import wrap
 from .report import DesignReport, PointPair, constraint_rows
 from .task import (
@@ -405,6 +405,7 @@ class FunctionProblem(LinkageTask):
         self.inputs, self.outputs = t[:, 0].copy(), t[:, 1].copy()
         self.closed, self.dropped_last, self.n_points = False, False, int(t.shape[0])
         base = resolve_linkage(linkage)
+        self._base_linkage = base  # its default design, unscaled: for the seeds
         self._setup_task(
             fixed=scale_free_normalisation(base),
             n_rows=t.shape[0], scale_points=[[0.0, 0.0], [1.0 / math.sqrt(2)] * 2],
@@ -430,9 +431,11 @@ class FunctionProblem(LinkageTask):
     def initial_designs(self, keep: int = 40) -> NDArray[np.float64] | None:
         """Four-bars from Freudenstein's equation through the precision points, as starts.
 
-        For an output that is the rocker of the input four-bar loop.  The angle
-        references α (the crank's angle from the ground line when x is zero) and
-        β (the rocker's when y is zero) are unknowns, as the problem's
+        For an output that is the rocker of the input four-bar loop (the four-bar,
+        and the default output of the Watt II and Stephenson III six-bars: the
+        rest of the linkage hangs on that loop and moves nothing of it).  The
+        angle references α (the crank's angle from the ground line when x is
+        zero) and β (the rocker's when y is zero) are unknowns, as the problem's
         ``theta2_start`` and ``psi0`` are.  Two kinds of start:
 
         * all the points, references solved (four points or more): from a grid
@@ -445,10 +448,17 @@ class FunctionProblem(LinkageTask):
         * triples of the points (first–middle–last first), exact through three
           of them for a grid of α and β every 30°.
 
-        A negative length means the link points the other way (its angle + π);
-        both circuits are tried.  The ``keep`` best by the objective (one
-        vectorised evaluation, feasible first, duplicates dropped) are returned;
-        None otherwise.
+        The ground link is the problem's (length 1 where the scale is
+        normalised; a ground pivot given by free coordinates is put at length 1
+        in the library design's direction).  The other variables — the rest of
+        a six-bar — take the library design's defaults scaled and turned into
+        that frame (:meth:`_scaled_defaults`), and, as a second copy of each
+        start, every further dyad from a moving joint to a ground pivot is
+        placed anew (:meth:`_place_dyads`): assembled, its transmission angle
+        in range along the arc.  A negative length means the link points the
+        other way (its angle + π); both circuits are tried.  The ``keep`` best
+        by the objective (one vectorised evaluation, feasible first, duplicates
+        dropped) are returned; None otherwise.
         """
         if not self._loops:
             return None
@@ -459,9 +469,10 @@ class FunctionProblem(LinkageTask):
         names = {"r2": lp.r2, "r3": lp.l_bc, "r4": lp.l_dc}
         if not all(isinstance(v, str) and v in self.variables for v in names.values()):
             return None
-        if lp.r1 is None or not (isinstance(lp.r1, str) and self.program.variable(lp.r1).value
-                                 == 1.0):
-            return None  # the ground link is not the normalised one
+        frame = self._ground_frame(lp)
+        if frame is None:
+            return None
+        d, phi, ground_cols = frame
         import itertools
 
         n = self.n_points
@@ -488,28 +499,38 @@ class FunctionProblem(LinkageTask):
             ks.append(k)
         alpha, beta, K = np.concatenate(alphas), np.concatenate(betas), np.concatenate(ks)
         with np.errstate(all="ignore"):
-            a, c = 1.0 / K[:, 0], 1.0 / K[:, 1]  # ground 1
-            b2 = a * a + c * c + 1.0 - 2.0 * a * c * K[:, 2]
+            a, c = d / K[:, 0], d / K[:, 1]
+            b2 = a * a + c * c + d * d - 2.0 * a * c * K[:, 2]
             ok = np.isfinite(a) & np.isfinite(c) & (a != 0) & (c != 0) & (b2 > 0)
         a, c, b2, alpha, beta = a[ok], c[ok], b2[ok], alpha[ok], beta[ok]
         if a.size == 0:
             return None
-        base = np.clip(np.array([self.program.variable(v).default or 0.0
-                                 if v in self.program.columns else 0.0
-                                 for v in self.variables]), self.lower, self.upper)
+        base = np.clip(self._scaled_defaults(d, phi), self.lower, self.upper)
         col = {v: i for i, v in enumerate(self.variables)}
         signs = [col[v.name] for v in self.program.variables
                  if v.kind == "sign" and v.name in col]
         X = np.repeat(base[None, :], a.size, axis=0)
+        for j, v in ground_cols.items():
+            X[:, j] = v
         X[:, col[names["r2"]]] = np.abs(a)
         X[:, col[names["r3"]]] = np.sqrt(b2)
         X[:, col[names["r4"]]] = np.abs(c)
+        # the crank's angle from the ground line, and the rocker's (D -> C)
+        th0 = xs[0] + alpha + np.where(a < 0, math.pi, 0.0)
+        ps0 = beta + np.where(c < 0, math.pi, 0.0)
+        phase = self._ref(base[None, self._prog_idx], lp.phase)
+        turn = phi - float(np.asarray(phase).reshape(-1)[0])
+        if turn != 0.0:
+            th0 = th0 + turn
+        if phi != 0.0:
+            ps0 = ps0 + phi
+        frame_out = self.program._link_frame(self.output)
+        if frame_out == (lp.joint, lp.ground):
+            ps0 = ps0 + math.pi
         # the crank's start in [0, 2π), the output's reference in (−π, π], by turns
         # into the bounds if they exclude that
         tau = 2 * math.pi
-        for j, v in ((col["theta2_start"],
-                      np.mod(xs[0] + alpha + np.where(a < 0, math.pi, 0.0), tau)),
-                     (self._psi, wrap(beta + np.where(c < 0, math.pi, 0.0)))):
+        for j, v in ((col["theta2_start"], np.mod(th0, tau)), (self._psi, wrap(ps0))):
             lo, hi = self.lower[j], self.upper[j]
             v = np.where(v < lo, v + tau * np.ceil((lo - v) / tau), v)
             X[:, j] = np.where(v > hi, v - tau * np.ceil((v - hi) / tau), v)
@@ -519,14 +540,220 @@ class FunctionProblem(LinkageTask):
             Y[:, signs] = sign
             Xs.append(Y)
         X = np.concatenate(Xs)
+        if frame_out not in ((lp.ground, lp.joint), (lp.joint, lp.ground)):
+            X = self._fit_psi0(X)  # another frame on the output link: the offset measured
         X = X[np.all((X >= self.lower) & (X <= self.upper), axis=1)]
         if X.shape[0] == 0:
             return None
+        placed = self._place_dyads(X, d)
+        if placed is not None:
+            X = np.concatenate([X, placed])
         ev = self.evaluate(X)
         order = np.lexsort((ev.f, ~ev.feasible))
         X = X[order]
         _, first = np.unique(np.round(X, 6), axis=0, return_index=True)
         return X[np.sort(first)[:keep]]
+
+    def _ground_frame(self, lp: Any) -> tuple[float, float, dict[int, float]] | None:
+        """The input four-bar's ground link for the seeds: ``(length, angle, columns)``.
+
+        The length and direction of A -> D, and the design columns (index ->
+        value) that put D there.  D in polar form from A: its length and angle
+        as fixed (the scale-free normalisation fixes them at 1 and 0), or 1
+        and 0 where they are free.  D at coordinates: as fixed, or, where they
+        are free, at length 1 from A in the library design's direction (clipped
+        into the bounds).  None where the ground link cannot be read.
+        """
+        col = {v: i for i, v in enumerate(self.variables)}
+        gp = self.linkage.joint(lp.ground).placement
+        cols: dict[int, float] = {}
+
+        def value(ref: Any, free: float) -> float | None:
+            if not isinstance(ref, str):
+                return float(ref)
+            v = self.program.variable(ref)
+            if v.column is None:
+                return None if v.value is None else float(v.value)
+            if ref not in col:
+                return None
+            j = col[ref]
+            cols[j] = float(np.clip(free, self.lower[j], self.upper[j]))
+            return cols[j]
+
+        if isinstance(gp, GroundPolar):
+            if lp.r1 is None:
+                return None
+            d, phi = value(lp.r1, 1.0), value(lp.phi, 0.0)
+        elif isinstance(gp, Ground):
+            pa = self._crank_pivot()
+            u = self._base_direction()
+            x, y = value(gp.x, pa.real + math.cos(u)), value(gp.y, pa.imag + math.sin(u))
+            if x is None or y is None:
+                return None
+            w = complex(x, y) - pa
+            d, phi = abs(w), math.atan2(w.imag, w.real)
+        else:
+            return None
+        if d is None or phi is None or not (math.isfinite(d) and d > 0.0 and
+                                            math.isfinite(phi)):
+            return None
+        return d, phi, cols
+
+    def _base_ground(self) -> tuple[complex, complex] | None:
+        """Crank pivot A and ground pivot D of the library design (as given, unscaled)."""
+        lp = self._loops[0]
+        try:
+            prog = self._base_linkage.compile()
+            m = prog(prog.default_design()[None, :], np.zeros((1, 1)))
+            pa, pd = complex(m.point(lp.pivot)[0, 0]), complex(m.point(lp.ground)[0, 0])
+        except LinkageError:  # no defaults to read a frame from
+            return None
+        if not (np.isfinite(pa) and np.isfinite(pd)) or pa == pd:
+            return None
+        return pa, pd
+
+    def _crank_pivot(self) -> complex:
+        """The crank pivot A in the problem (the frame normalisation fixes it)."""
+        x = np.array([v.default or 0.0 for v in (self.program.variable(c)
+                                                 for c in self.program.columns)])
+        x = np.clip(x, self.program.lower, self.program.upper)
+        m = self.program(x[None, :], np.zeros((1, 1)))
+        return complex(m.point(self._loops[0].pivot)[0, 0])
+
+    def _base_direction(self) -> float:
+        """The direction of the library design's ground link A -> D (0 if none)."""
+        g = self._base_ground()
+        if g is None:
+            return 0.0
+        w = g[1] - g[0]
+        return math.atan2(w.imag, w.real)
+
+    def _scaled_defaults(self, d: float, phi: float) -> NDArray[np.float64]:
+        """The library design's values of the variables, moved into the seeds' frame.
+
+        The similarity that takes the library design's ground link A -> D onto
+        the seeds' (length ``d``, angle ``phi``, A where the problem fixes it):
+        lengths and coordinates in a link's frame scale by ``d / |AD|``, ground
+        pivots map through it, angles stay.  Where the library design gives no
+        frame (or it is the seeds' already) the defaults as they are.
+        """
+        x = np.array([self.program.variable(v).default or 0.0
+                      if v in self.program.columns else 0.0 for v in self.variables])
+        g = self._base_ground()
+        if g is None:
+            return x
+        pa0, pd0 = g
+        pa = self._crank_pivot()
+        w = pd0 - pa0
+        rot = d / abs(w) * complex(math.cos(phi), math.sin(phi)) / (w / abs(w))
+        if rot == 1.0 and pa == pa0:
+            return x
+        col = {v: i for i, v in enumerate(self.variables)}
+        raw = {v.name: (v.value if v.fixed else v.default)
+               for v in self._base_linkage.variables}
+        pivots: dict[str, tuple[str, int]] = {}
+        for j in self._base_linkage.joints:
+            p = j.placement
+            if isinstance(p, Ground) and isinstance(p.x, str) and isinstance(p.y, str):
+                pivots[p.x], pivots[p.y] = (p.y, 0), (p.x, 1)
+        for v in self._base_linkage.variables:
+            if v.name not in col or raw.get(v.name) is None:
+                continue
+            r = float(raw[v.name])  # type: ignore[arg-type]
+            if v.name in pivots:
+                other, axis = pivots[v.name]
+                q = raw.get(other)
+                if q is None:
+                    continue
+                z = complex(r, float(q)) if axis == 0 else complex(float(q), r)
+                z = pa + rot * (z - pa0)
+                x[col[v.name]] = z.real if axis == 0 else z.imag
+            elif v.kind in ("length", "coordinate"):
+                x[col[v.name]] = r * abs(rot)
+        return x
+
+    def _fit_psi0(self, X: NDArray[np.float64]) -> NDArray[np.float64]:
+        """``psi0`` set to the mean offset of the output's angles from the targets."""
+        X = X.copy()
+        X[:, self._psi] = 0.0
+        e = self._errors(X, TaskContext(self, X).motion, self.outputs)
+        z = np.where(np.isfinite(e), np.exp(1j * np.nan_to_num(e)), 0.0).sum(axis=1)
+        X[:, self._psi] = np.clip(np.angle(z), self.lower[self._psi], self.upper[self._psi])
+        return X
+
+    def _place_dyads(self, X: NDArray[np.float64], ground: float
+                     ) -> NDArray[np.float64] | None:
+        """Copies of the starts with each further dyad to a ground pivot placed anew.
+
+        The seeds' four-bar moves the rest of a six-bar otherwise than the
+        library design does, so that dyad (E-G-F: E on the moving side, F a
+        ground pivot at free coordinates, both lengths free) may not assemble
+        or transmit along the arc.  For the arc of E (the ``motion_samples``
+        inputs of the transmission constraints and the precision points), F
+        is put at a few distances (2, 3, 5 times the arc's radius, the radius
+        taken at least 1/20 of the ground link ``ground``) in 8 directions from
+        the arc's centre, and both lengths at ``L = sqrt(m² + M²)/2`` (``m``,
+        ``M`` the least and greatest ``|EF|``: the transmission angle then runs
+        symmetrically about 90°), times 0.85, 1 or 1.2; the F and L whose
+        transmission angles stay farthest inside the range (within the bounds)
+        are kept, where any is.  Dyads in joint order, each after the ones it
+        hangs on.  Vectorised over the starts.  None where the linkage has no
+        such dyad.
+        """
+        col = {v: i for i, v in enumerate(self.variables)}
+        gjoints = set(self.linkage.ground_joints)
+        todo: list[tuple[str, int, int, int, int]] = []
+        for name in self._others:
+            p = self.linkage.joint(name).placement
+            if not isinstance(p, RRR):
+                continue
+            ends = [(p.p1, p.p2), (p.p2, p.p1)]
+            for moving, fixed in ends:
+                gp = self.linkage.joint(fixed).placement
+                if moving in gjoints or fixed not in gjoints or not isinstance(gp, Ground):
+                    continue
+                refs = [r for r in (gp.x, gp.y, p.l1, p.l2) if isinstance(r, str) and r in col]
+                if len(refs) == 4:
+                    todo.append((moving, col[refs[0]], col[refs[1]], col[refs[2]],
+                                 col[refs[3]]))
+                break
+        if not todo:
+            return None
+        X = X.copy()
+        lo_mu, hi_mu = self.mu_range
+        gam = np.exp(1j * np.radians(np.arange(0, 360, 45)))
+        rho = np.array([2.0, 3.0, 5.0])
+        fac = np.array([0.85, 1.0, 1.2])
+        for moving, jx, jy, j1, j2 in todo:
+            ctx = TaskContext(self, X)
+            E = np.concatenate([ctx.arc.point(moving), ctx.motion.point(moving)], axis=1)
+            fin = np.isfinite(E)
+            with np.errstate(all="ignore"):
+                cen = np.where(fin, E, 0.0).sum(axis=1) / fin.sum(axis=1)  # NaN: none
+                R = np.max(np.where(fin, np.abs(E - cen[:, None]), 0.0), axis=1)
+                R = np.maximum(R, 0.05 * ground)
+                F = (cen[:, None, None] + (R[:, None, None] * rho[None, :, None])
+                     * gam[None, None, :]).reshape(X.shape[0], -1)  # (n, f)
+                dist = np.abs(E[:, None, :] - F[:, :, None])  # (n, f, k)
+                m, M = np.min(dist, axis=2), np.max(dist, axis=2)  # NaN where E fails
+                L = (np.sqrt(m * m + M * M) / 2.0)[:, :, None] * fac[None, None, :]
+                mu_lo = 2.0 * np.arcsin(np.minimum(m[:, :, None] / (2.0 * L), 1.0))
+                mu_hi = 2.0 * np.arcsin(np.minimum(M[:, :, None] / (2.0 * L), 1.0))
+                score = np.minimum(mu_lo - lo_mu, hi_mu - mu_hi)
+                Fx = np.broadcast_to(F.real[:, :, None], L.shape)
+                Fy = np.broadcast_to(F.imag[:, :, None], L.shape)
+                inside = np.ones(L.shape, dtype=bool)
+                for j, v in ((jx, Fx), (jy, Fy), (j1, L), (j2, L)):
+                    inside &= (v >= self.lower[j]) & (v <= self.upper[j])
+                score = np.where(inside & np.isfinite(score), score, -np.inf)
+            flat = score.reshape(X.shape[0], -1)
+            best = np.argmax(flat, axis=1)
+            good = np.isfinite(flat[np.arange(X.shape[0]), best])
+            rows = np.flatnonzero(good)
+            pick = best[rows]
+            for j, v in ((jx, Fx), (jy, Fy), (j1, L), (j2, L)):
+                X[rows, j] = v.reshape(X.shape[0], -1)[rows, pick]
+        return X
 
     def settings(self) -> dict[str, Any]:
         """JSON-able settings that rebuild this problem."""
