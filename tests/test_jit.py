@@ -299,3 +299,11 @@ def test_compiled_ordered_assignment_equals_numpy(name: str, closed: bool, direc
     np.testing.assert_array_equal(b.direction, a.direction)
     np.testing.assert_array_equal(b.d2, a.d2)
     assert np.isfinite(a.d2).any() and not np.isfinite(a.d2).all()
+
+
+def test_a_bad_thread_count_is_reported_with_the_mode(monkeypatch) -> None:
+    monkeypatch.setenv("MECHSYNTH_THREADS", "two")
+    monkeypatch.setattr(jit, "_mode", None)
+    monkeypatch.setattr(jit, "_threads", None)
+    with pytest.raises(ValueError, match=r"MECHSYNTH_THREADS='two'.*integer >= 1"):
+        jit.backend()

@@ -108,6 +108,7 @@ def backend() -> str:
             raise ValueError(f"MECHSYNTH_BACKEND={want!r}: not a backend (allowed: "
                              f"{', '.join(_MODES)})")
         _mode = want if available() else "numpy"
+        threads()
     return _mode
 
 
@@ -152,9 +153,15 @@ def use_compiled(work: int) -> bool:
 def threads() -> int:
     """Threads of the compiled loop: ``MECHSYNTH_THREADS`` (default 1, read once).
 
-    One by default: measured, the threaded loop gained little on an idle 2-core
-    machine and lost several-fold on a busy one (a thread waiting for a core
-    that another process holds), see the module docstring.
+    One by default: a threaded kernel lost several-fold on a busy machine (a
+    thread waiting for a core that another process holds), see the module
+    docstring.  Checked with the backend's mode (:func:`backend`), so a bad value
+    is reported before any work, not when the compiled loop first runs.
+
+    Raises
+    ------
+    ValueError
+        ``MECHSYNTH_THREADS`` is not an integer >= 1.
     """
     global _threads
     if _threads is None:
