@@ -45,6 +45,12 @@ Run
     python benchmarks/bench_tasks.py                    # 10 seeds, 60,000 evaluations
     python benchmarks/bench_tasks.py --seeds 3 --only fourbar --tasks path,curve
     python benchmarks/bench_tasks.py --seeds 2 --only fourbar --tasks motion,function
+    python benchmarks/bench_tasks.py --design random --seeds 5   # targets from a random design
+
+``--design random`` takes each cell's targets from a random design near the
+default (:func:`generating_design`), so that no seed is the targets' own design
+(the seeders start from the library's defaults, scaled); the peers are then
+left out.
 """
 
 from __future__ import annotations
@@ -58,6 +64,7 @@ import platform
 import statistics
 import sys
 import time
+import zlib
 from typing import Any
 
 import numpy as np
@@ -75,15 +82,50 @@ PEER_CELLS = (("motion", "fourbar"), ("function", "fourbar"))
 FUNCTION_START = 0.2
 
 
-def build(task: str, name: str) -> tuple[Any, str]:
-    """The problem of one cell and the name of its error figure."""
+def generating_design(prog: Any, task: str, kind: str = "default") -> np.ndarray:
+    """The design (1, d) the cell's targets are taken from.
+
+    ``"default"``: the library's default design.  ``"random"``: that design with
+    every length and coordinate scaled by ``1 + 0.25·U(−1, 1)`` and every angle
+    moved by ``0.3·U(−1, 1)`` rad (signs kept), redrawn until the linkage
+    assembles over the whole input turn with every RRR dyad's transmission angle
+    within 35°–145° (so the targets' own design is no degenerate one); the draws
+    are seeded by the cell's name, so every run gets the same targets.
+    """
+    x0 = prog.default_design()
+    if kind == "default":
+        return x0[None, :]
+    rng = np.random.default_rng(zlib.crc32(f"{task}/{prog.linkage.name}".encode()))
+    q = prog.input_samples(360)
+    kinds = [prog.variable(c).kind for c in prog.columns]
+    for _ in range(500):
+        x = x0.copy()
+        for i, k in enumerate(kinds):
+            if k == "angle":
+                x[i] += 0.3 * rng.uniform(-1, 1)
+            elif k != "sign":
+                x[i] *= 1.0 + 0.25 * rng.uniform(-1, 1)
+        x = np.clip(x, prog.lower, prog.upper)[None, :]
+        m = prog(x, q)
+        if not m.assembled.all():
+            continue
+        mu = [np.degrees(m.transmission_angle(j)) for j in prog.rrr_joints]
+        if all(np.all((v >= 35.0) & (v <= 145.0)) for v in mu):
+            return x
+    raise RuntimeError(f"{prog.linkage.name}: no random design assembles with sound "
+                       "transmission in 500 draws")
+
+
+def build(task: str, name: str, design: str = "default") -> tuple[Any, str]:
+    """The problem of one cell and the name of its error figure (targets from the
+    :func:`generating_design` of kind ``design``)."""
     from mechsynth.problems.curve import CurveProblem
     from mechsynth.problems.function import FunctionProblem
     from mechsynth.problems.motion import MotionProblem
     from mechsynth.problems.path import PathProblem
 
     prog = load_linkage(name).compile()
-    x = prog.default_design()[None, :]
+    x = generating_design(prog, task, design)
     tracked = prog.tracked[0]
     if task == "path":
         q = np.linspace(0.0, 2 * np.pi, 10, endpoint=False)
@@ -127,6 +169,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--max-evals", type=int, default=60_000)
     ap.add_argument("--only", default=",".join(LINKAGES), help="linkages, NAME[,NAME]")
     ap.add_argument("--tasks", default=",".join(TASKS), help="tasks, TASK[,TASK]")
+    ap.add_argument("--design", choices=("default", "random"), default="default",
+                    help="the targets' design: the library default, or a random one near it")
     ap.add_argument("--no-peers", action="store_true",
                     help="leave out pylinkage's four-bar motion/function synthesis")
     a = ap.parse_args(argv[1:])
@@ -135,7 +179,7 @@ def main(argv: list[str] | None = None) -> int:
     bad = [n for n in names if n not in LINKAGES] + [t for t in tasks if t not in TASKS]
     if bad or a.seeds < 1 or a.max_evals < 1000:
         ap.error(f"unknown {bad}" if bad else "--seeds >= 1, --max-evals >= 1000")
-    print("bench_tasks: task x linkage, targets from the linkage's own default design")
+    print(f"bench_tasks: task x linkage, targets from the linkage's own {a.design} design")
     print(f"  mechsynth {mechsynth.__version__}, numpy {np.__version__}, python "
           f"{platform.python_version()}, {os.cpu_count()} CPUs, "
           f"{datetime.datetime.now().isoformat(timespec='seconds')}")
@@ -143,7 +187,9 @@ def main(argv: list[str] | None = None) -> int:
     print(f"  lshade, {a.max_evals} evaluations, seeds 0..{a.seeds - 1}; success: feasible and "
           "error <= 1e-8")
     peers = None
-    if not a.no_peers and any((t, n) in PEER_CELLS for t in tasks for n in names):
+    if a.design != "default" and not a.no_peers:
+        print("  peers skipped: their rows are written for the default design's targets")
+    elif not a.no_peers and any((t, n) in PEER_CELLS for t in tasks for n in names):
         if importlib.util.find_spec("pylinkage") is None:
             print("  peers skipped: pylinkage is not installed (pip install pylinkage==1.3.0) "
                   "— its four-bar motion/function synthesis is not run")
@@ -158,7 +204,7 @@ def main(argv: list[str] | None = None) -> int:
           f"{'worst':>10s} {'time [s]':>9s}  error")
     for task in tasks:
         for name in names:
-            prob, what = build(task, name)
+            prob, what = build(task, name, a.design)
             errs, times = [], []
             for seed in range(a.seeds):
                 t0 = time.perf_counter()
