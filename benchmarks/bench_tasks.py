@@ -127,16 +127,19 @@ def build(task: str, name: str, design: str = "default") -> tuple[Any, str]:
     prog = load_linkage(name).compile()
     x = generating_design(prog, task, design)
     tracked = prog.tracked[0]
+    named = dict(zip(prog.columns, x[0], strict=True))
     if task == "path":
         q = np.linspace(0.0, 2 * np.pi, 10, endpoint=False)
         z = prog(x, q).point(tracked)[0]
-        return PathProblem(np.c_[z.real, z.imag], linkage=name, closed=True), "f/scale²"
+        return _holding(lambda b: PathProblem(np.c_[z.real, z.imag], linkage=name, closed=True,
+                                              bounds=b), named), "f/scale²"
     if task == "motion":
         q = np.linspace(0.3, 0.3 + 1.6 * np.pi, 5)
         m = prog(x, q)
         link = next(k for k, v in prog.links.items() if k != "ground" and tracked in v)
         z, a = m.point(tracked)[0], m.link_angle(link)[0]
-        return MotionProblem(np.c_[z.real, z.imag, a], linkage=name, link=link), "f/scale²"
+        return _holding(lambda b: MotionProblem(np.c_[z.real, z.imag, a], linkage=name,
+                                                link=link, bounds=b), named), "f/scale²"
     if task == "function":
         q = np.linspace(FUNCTION_START, FUNCTION_START + math.radians(120), 5)
         probe = FunctionProblem(np.c_[q, np.linspace(0.0, 0.5, 5)], linkage=name)
@@ -147,6 +150,35 @@ def build(task: str, name: str, design: str = "default") -> tuple[Any, str]:
     z = 1.7 * np.exp(1j * math.radians(40)) * prog(x, q).point(tracked)[0] + (2 - 1j)
     return CurveProblem(np.c_[z.real, z.imag], linkage=name, closed=True,
                         samples=16), "shape error"
+
+
+#: cells whose bounds were widened to hold their targets' design: (problem, {name: bounds})
+WIDENED: dict[int, dict[str, tuple[float, float]]] = {}
+
+
+def _holding(make: Any, design: dict[str, float]) -> Any:
+    """The cell's problem, its bounds widened where they would exclude the targets' own design.
+
+    Path and motion problems scale their default bounds to the targets (lengths up
+    to 4 times the targets' extent); a linkage whose links are long beside the
+    curve its point traces (Watt II's default: links up to 16 times it) would have
+    its exact answer cut off.  Each variable of the design outside its bounds gets
+    them widened to hold it with a 25 % margin (recorded in :data:`WIDENED`).
+    """
+    prob = make(None)
+    extra: dict[str, tuple[float, float]] = {}
+    for n, v in design.items():
+        if n in prob.variables:
+            i = prob.variables.index(n)
+            lo, hi = float(prob.lower[i]), float(prob.upper[i])
+            if not lo <= v <= hi:
+                pad = 0.25 * abs(v) + 1e-6
+                extra[n] = (min(lo, v - pad), max(hi, v + pad))
+    if not extra:
+        return prob
+    prob = make(extra)
+    WIDENED[id(prob)] = extra
+    return prob
 
 
 def error(task: str, prob: Any, r: Any) -> float:
@@ -215,6 +247,10 @@ def main(argv: list[str] | None = None) -> int:
             print(f"{task:9s} {name:12s} {prob.dim:3d} {ok:>4d}/{a.seeds:<3d} "
                   f"{statistics.median(errs):10.2e} {max(errs):10.2e} "
                   f"{statistics.median(times):9.1f}  {what}", flush=True)
+            if id(prob) in WIDENED:
+                wid = ", ".join(f"{k} [{lo:.3g}, {hi:.3g}]" for k, (lo, hi)
+                                in WIDENED[id(prob)].items())
+                print(f"            bounds widened to hold the targets' design: {wid}")
             if peers is not None and (task, name) in PEER_CELLS:
                 for line in peers.peer_lines(task, prob, what, start=FUNCTION_START):
                     print(line, flush=True)
