@@ -13,9 +13,11 @@ from the linkage's own default design (so an exact solution exists):
 * curve: 200 points of the tracked point's whole curve, turned by 40°, scaled
   1.7 times and moved, resampled at 16 points, matched up to a similarity.
 
-Each cell runs ``lshade`` (mechsynth's default optimiser; its budget set by
-``--max-evals``, default 60,000 evaluations, a test-sized budget: not the
-default 50,000 per variable) over ``--seeds`` seeds.  Success: the run is
+Each cell runs ``lshade`` with the settings ``mechsynth run`` gives it on that
+task (:func:`mechsynth.presets.algorithm_defaults`: on path and curve tasks
+independent restarts, each run's best polished on the residuals), its budget
+set by ``--max-evals`` (default 60,000 evaluations, a test-sized budget: not
+the default 50,000 per variable), over ``--seeds`` seeds.  Success: the run is
 feasible and its error is at most 1e-8 — the objective over the targets'
 ``scale²`` (path, motion; ``scale = ptp(x) + ptp(y)``), the objective in rad²
 (function), the shape error (curve).  Printed per cell: successes, median and
@@ -72,6 +74,7 @@ import numpy as np
 import mechsynth
 from mechsynth.algorithms import get_algorithm
 from mechsynth.kinematics.library import load_linkage
+from mechsynth.presets import algorithm_defaults
 from mechsynth.run import run
 
 LINKAGES = ("fourbar", "watt2", "stephenson3")
@@ -216,8 +219,9 @@ def main(argv: list[str] | None = None) -> int:
           f"{platform.python_version()}, {os.cpu_count()} CPUs, "
           f"{datetime.datetime.now().isoformat(timespec='seconds')}")
     print(f"  command: python {' '.join(argv)}")
-    print(f"  lshade, {a.max_evals} evaluations, seeds 0..{a.seeds - 1}; success: feasible and "
-          "error <= 1e-8")
+    print(f"  lshade with mechsynth run's settings per task (path, curve: "
+          f"{algorithm_defaults('path', 'lshade')}), {a.max_evals} evaluations, seeds "
+          f"0..{a.seeds - 1}; success: feasible and error <= 1e-8")
     peers = None
     if a.design != "default" and not a.no_peers:
         print("  peers skipped: their rows are written for the default design's targets")
@@ -240,7 +244,9 @@ def main(argv: list[str] | None = None) -> int:
             errs, times = [], []
             for seed in range(a.seeds):
                 t0 = time.perf_counter()
-                r = run(prob, get_algorithm("lshade", max_evaluations=a.max_evals), seed=seed)
+                settings = {**algorithm_defaults(task, "lshade", prob.dim),
+                            "max_evaluations": a.max_evals}
+                r = run(prob, get_algorithm("lshade", **settings), seed=seed)
                 times.append(time.perf_counter() - t0)
                 errs.append(error(task, prob, r))
             ok = sum(e <= 1e-8 for e in errs)

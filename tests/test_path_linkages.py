@@ -49,16 +49,43 @@ def test_every_linkage_has_an_exact_feasible_path_problem(name):
 
 
 def _exact_problem(name: str, n: int = 10) -> PathProblem:
-    """Targets at ``n`` inputs over the linkage's declared range, timing prescribed."""
+    """Targets at ``n`` inputs over the linkage's declared range, timing prescribed.
+
+    The default bounds scale to the targets; where they would cut off the targets'
+    own design (Watt II: the pivot D at y = 0, below the scaled box), that
+    variable's bounds are widened to hold it, so that an exact answer lies inside.
+    """
     prog = load_linkage(name).compile()
     lo, hi = prog.input_range
     full = math.isclose(hi - lo, 2 * math.pi)
     q = np.linspace(lo, hi, n, endpoint=not full)
     z = prog(prog.default_design()[None, :], q).point(prog.tracked[0])[0]
-    return PathProblem(np.c_[z.real, z.imag], linkage=name, closed=full,
-                       timing={"start": float(q[0]), "increments": list(np.diff(q))},
-                       constraints={"grashof": False, "crank_shortest": False,
-                                    "transmission": False})
+    kw = {"linkage": name, "closed": full,
+          "timing": {"start": float(q[0]), "increments": list(np.diff(q))},
+          "constraints": {"grashof": False, "crank_shortest": False, "transmission": False}}
+    prob = PathProblem(np.c_[z.real, z.imag], **kw)
+    x = _true_design(prob, prog, q)
+    out = (x < prob.lower) | (x > prob.upper)
+    if not out.any():
+        return prob
+    pad = 0.25 * np.abs(x) + 1e-6
+    wide = {prob.variables[i]: (float(min(prob.lower[i], x[i] - pad[i])),
+                                float(max(prob.upper[i], x[i] + pad[i])))
+            for i in np.flatnonzero(out)}
+    return PathProblem(np.c_[z.real, z.imag], bounds=wide, **kw)
+
+
+def test_exact_problems_hold_their_own_design():
+    for name in NAMES:
+        if name == "chebyshev":  # every dimension fixed: nothing to synthesise
+            continue
+        prob = _exact_problem(name)
+        prog = load_linkage(name).compile()
+        lo, hi = prog.input_range
+        q = np.linspace(lo, hi, 10, endpoint=not math.isclose(hi - lo, 2 * math.pi))
+        x = _true_design(prob, prog, q)
+        assert np.all((x >= prob.lower) & (x <= prob.upper)), name
+        assert prob.evaluate(x).f[0] <= 1e-20
 
 
 #: the linkages whose exact paths the default optimiser recovers at this small budget;

@@ -66,6 +66,9 @@ FIXTURES: dict[str, str] = {
     "poses.csv": "x_mm,y_mm,angle_deg\n0,0,0\n20,5,10\n40,15,20\n60,20,30\n80,15,40\n",
     "ankle.csv": "x_mm,y_mm,t_s,tol_mm\n0,0,0,1\n20,5,0.1,1\n40,15,0.2,1\n60,20,0.3,1\n"
                  "80,15,0.4,1\n100,5,0.5,2\n60,-5,0.6,2\n20,-5,0.7,2\n",
+    "drawing.svg": '<svg xmlns="http://www.w3.org/2000/svg" width="120mm" height="80mm" '
+                   'viewBox="0 0 120 80"><path d="M 10 40 C 10 0 110 0 110 40 '
+                   'C 110 80 10 80 10 40 Z"/></svg>\n',
 }
 
 
