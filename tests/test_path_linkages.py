@@ -11,6 +11,7 @@ import pytest
 from mechsynth.algorithms import get_algorithm
 from mechsynth.cli import main
 from mechsynth.kinematics.library import list_linkages, load_linkage
+from mechsynth.presets import algorithm_defaults
 from mechsynth.problemfile import _true_design, linkage_example_text, parse_problem_text
 from mechsynth.problems.path import PathProblem
 from mechsynth.run import run
@@ -88,17 +89,23 @@ def test_exact_problems_hold_their_own_design():
         assert prob.evaluate(x).f[0] <= 1e-20
 
 
-#: the linkages whose exact paths the default optimiser recovers at this small budget;
-#: the others (Watt II, Stephenson III, Klann, Jansen, the eight-bar, the Watt I knee)
-#: end between 5e-6 and 50 at 30,000 evaluations (issue 15 keeps them as benchmarks).
-RECOVERED = ["fourbar", "slider_crank", "stephenson1", "hoeken", "peaucellier"]
+#: the linkages whose exact paths the default optimiser recovers at a small budget, and
+#: that budget; the others (Stephenson III, Klann, Jansen, the eight-bar, the Watt I
+#: knee) end between 4e-7 and 50 at 30,000 evaluations and Stephenson III, Klann and
+#: the eight-bar still at 1.5e-3, 7.7e-2 and 3.7e-7 at 300,000 (issue 15 keeps them
+#: as benchmarks).  Watt II needs its restarts (100,000 evaluations: 8.7e-30, 3 s).
+RECOVERED = {"fourbar": 30_000, "slider_crank": 30_000, "stephenson1": 30_000,
+             "hoeken": 30_000, "peaucellier": 30_000, "watt2": 100_000}
 
 
-@pytest.mark.parametrize("name", RECOVERED)
+@pytest.mark.parametrize("name", list(RECOVERED))
 def test_default_optimiser_recovers_an_exact_path(name):
-    """Targets sampled from the linkage's own curve at known inputs: recovered to <= 1e-10."""
+    """Targets sampled from the linkage's own curve at known inputs: recovered to <= 1e-10
+    by lshade with the settings ``mechsynth run path`` gives it."""
     prob = _exact_problem(name)
-    r = run(prob, get_algorithm("lshade", max_evaluations=30_000), seed=1)
+    settings = {**algorithm_defaults("path", "lshade", prob.dim),
+                "max_evaluations": RECOVERED[name]}
+    r = run(prob, get_algorithm("lshade", **settings), seed=1)
     assert r.feasible and r.objective <= 1e-10
 
 
