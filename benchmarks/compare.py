@@ -330,7 +330,9 @@ NOTES = (
     "while budget is left; answer: best feasible design evaluated, else the last mean.",
     "mechsynth: `ga` = BinaryGA at Table 3's settings (pop 1000, its own convergence "
     "stops; knee: Table 2's bits), `de` = DE/rand/1/bin NP 20 CR 0.45 with seed 002's "
-    "rule, `lshade` = LShade defaults; all bounded by Termination(max_evaluations=budget).",
+    "rule, `lshade` = LShade with the settings `mechsynth run` gives it on the problem "
+    "(presets.algorithm_defaults, the budget excepted); all bounded by "
+    "Termination(max_evaluations=budget).",
     "A library stopped at the budget by the counting wrapper keeps the best design it had "
     "evaluated (feasible by f, else least total violation).",
 )

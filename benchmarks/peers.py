@@ -319,10 +319,16 @@ class LShadeDefault(_Mechsynth):
 
     name = "lshade"
     algorithm = "lshade"
-    description = "mechsynth LShade defaults (jSO, ε rule, SLSQP polish)"
+    description = ("mechsynth LShade with the settings `mechsynth run` gives it on the "
+                   "problem (jSO, ε rule, SLSQP polish; knee: a cut budget shrinks N_init)")
 
     def settings(self, problem: CountingProblem, problem_name: str | None) -> dict[str, Any]:
-        return {"max_evaluations": problem.budget}
+        from mechsynth.presets import algorithm_defaults
+
+        base = (problem_name or "").split("-")[0]  # "biped-solved" is the biped
+        s = {k: v for k, v in algorithm_defaults(base, "lshade", problem.dim).items()
+             if k != "max_evaluations"}  # the comparison's budget, the same for everybody
+        return {**s, "max_evaluations": problem.budget}
 
 
 # -------------------------------------------------------------------------- SciPy

@@ -488,3 +488,37 @@ def test_auto_restarts_follow_the_budget() -> None:
     assert "restarts" not in algorithm_defaults("knee", "lshade", 15)
     with pytest.raises(ValueError, match="restarts"):
         LShade(restarts="many")
+
+
+# ------------------------------------------------------------ initial population vs budget
+def test_initial_population_defaults_are_the_l_shade_rule():
+    """18·D, capped at the run budget / 50 (the rule before init_generations existed)."""
+    a = LShade()
+    for dim, budget in itertools.product((2, 13, 19, 40), (None, 200, 3000, 200_000, 950_000)):
+        n = min(round(18 * dim), 1000)
+        if budget is not None:
+            n = min(n, budget // 50)
+        assert a.initial_pop_size(dim, budget) == max(n, 4), (dim, budget)
+
+
+def test_knee_preset_shrinks_the_population_of_a_cut_budget_only():
+    from mechsynth.presets import KNEE_LSHADE, algorithm_defaults
+
+    assert algorithm_defaults("knee", "lshade", 19) == KNEE_LSHADE
+    assert "init_generations" not in algorithm_defaults("path", "lshade", 19)
+    a = LShade(**KNEE_LSHADE)
+    assert a.initial_pop_size(19, 50_000 * 19) == 342  # the default budget: unchanged
+    assert a.initial_pop_size(19, 31_500 * 19) == 342
+    assert a.initial_pop_size(19, 200_000) == 114  # budget / 1750, not below 6·D
+    assert a.initial_pop_size(19, 100_000) == 114  # the floor
+    assert a.initial_pop_size(19, 400_000) == 228
+    assert a.initial_pop_size(19, None) == 342
+    assert a.settings()["init_generations"] == 1750 and a.settings()["pop_floor_rate"] == 6.0
+
+
+@pytest.mark.parametrize(("kw", "needle"), [({"init_generations": 0}, "init_generations"),
+                                            ({"init_generations": 2.5}, "init_generations"),
+                                            ({"pop_floor_rate": -1.0}, "pop_floor_rate")])
+def test_bad_population_budget_settings_are_refused(kw, needle):
+    with pytest.raises(ValueError, match=needle):
+        LShade(**kw)

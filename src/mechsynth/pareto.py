@@ -262,6 +262,7 @@ def trace_pareto(
     from .algorithms.gde3 import GDE3
     from .algorithms.lshade import LShade
     from .outputs import prepare_output_dir
+    from .presets import KNEE_LSHADE
     from .problems import get_problem
     from .run import jsonable
 
@@ -310,7 +311,7 @@ def trace_pareto(
         streams = ss_anchor.spawn(len(terms) + 1)
         emit({"event": "anchor", "term": "feasibility (the problem's own objective)",
               "index": 0, "of": len(terms) + 1})
-        alg = LShade(max_evaluations=int(feasibility_evaluations))
+        alg = LShade(max_evaluations=int(feasibility_evaluations), **KNEE_LSHADE)
         res0 = alg.minimize(prob, seed=streams[0], callback=lambda info: emit(
             {"event": "gen", **info}) and None)
         cheap = int(res0.nfev)

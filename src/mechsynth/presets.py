@@ -13,6 +13,7 @@ from typing import Any
 __all__ = [
     "BIPED_SOLVED_BUDGET",
     "BIPED_SOLVED_POLISH_SHARE",
+    "KNEE_LSHADE",
     "PATH_LSHADE",
     "algorithm_defaults",
     "paper_settings",
@@ -35,6 +36,16 @@ BIPED_SOLVED_POLISH_SHARE = 0.05
 #: round-off in 6 of 6 seeds against 2 of 10 with one run; a Stephenson III's in
 #: none of 3 against 1 of 10, but with a median of 1.3e-5 against 7.5e-4.
 PATH_LSHADE: dict[str, Any] = {"restarts": "auto", "polish_runs": "auto"}
+
+#: lshade on the knee (both formulations): a budget below lshade's default 50,000·D
+#: shrinks the initial population towards budget / 1750, but not below 6·D, so a cut
+#: budget buys generations rather than breadth.  At the default budget (and down to
+#: 31,500·D) N_init stays 18·D and the run is unchanged.  Measured on the Watt I knee
+#: (D = 19, RMS over seeds 0–3 or 0–9; README, "The default optimiser"): at 200,000
+#: evaluations 41.9 mm in 7 seeds of 10 and at most 51.5 mm, against 101–170 mm with
+#: N_init = 18·D; at 100,000 51.5 mm in 3 of 6 against 175–180 mm in every seed; a
+#: floor-free population of 50 at 100,000 lost feasibility in 3 seeds of 4.
+KNEE_LSHADE: dict[str, Any] = {"init_generations": 1750, "pop_floor_rate": 6.0}
 
 
 def paper_settings(problem: str, algorithm: str, dim: int | None = None) -> dict[str, Any]:
@@ -78,11 +89,14 @@ def algorithm_defaults(problem: str, algorithm: str, dim: int | None = None) -> 
     biped with solved crank angles (``dim`` 17) gets :data:`BIPED_SOLVED_BUDGET`
     evaluations and :data:`BIPED_SOLVED_POLISH_SHARE`; on path and curve
     problems :data:`PATH_LSHADE` (independent restarts, each run's best
-    polished on the residuals).
+    polished on the residuals); on the knee :data:`KNEE_LSHADE` (a cut budget
+    shrinks the initial population).
     """
     out = paper_settings(problem, algorithm, dim)
     if problem in ("path", "curve") and algorithm == "lshade":
         out.update(PATH_LSHADE)
+    if problem == "knee" and algorithm == "lshade":
+        out.update(KNEE_LSHADE)
     if problem == "biped" and algorithm == "lshade" and dim == 17:
         out["max_evaluations"] = BIPED_SOLVED_BUDGET
         out["polish_share"] = BIPED_SOLVED_POLISH_SHARE

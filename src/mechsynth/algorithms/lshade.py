@@ -372,12 +372,23 @@ class LShade(Algorithm):
         (feasible by f, else by normalised violation).
     pop_size : int, optional
         Initial population ``N_init``; default ``round(pop_rate·D)`` capped at
-        ``max_pop_size`` and at ``run budget / 50`` (so that a run has at least
-        ~100 generations), never below ``min_pop_size``.
+        ``max_pop_size`` and at ``run budget / init_generations`` (so that a run
+        has at least ~2·init_generations generations), but not below
+        ``pop_floor_rate·D`` (where that is below ``round(pop_rate·D)``), never
+        below ``min_pop_size``.
     pop_rate : float
         ``N_init / D`` when ``pop_size`` is not given (L-SHADE: 18).
     max_pop_size : int
         Cap on the default ``N_init``.
+    init_generations : int
+        Evaluations per initial individual below which a budget shrinks the
+        default ``N_init`` (default 50: a short budget still gets ~100
+        generations).  The knee's preset (:data:`mechsynth.presets.KNEE_LSHADE`)
+        uses 1750: on the Watt I knee a cut budget is better spent on more
+        generations of a smaller population (README, "The default optimiser").
+    pop_floor_rate : float
+        ``N_init / D`` below which a short budget does not shrink the default
+        ``N_init`` (default 0: no floor).
     min_pop_size : int
         ``N_min`` of the linear size reduction (>= 4).
     memory_size : int, optional
@@ -447,6 +458,8 @@ class LShade(Algorithm):
         pop_rate: float = 18.0,
         max_pop_size: int = 1000,
         min_pop_size: int = 4,
+        init_generations: int = 50,
+        pop_floor_rate: float = 0.0,
         memory_size: int | None = None,
         archive_rate: float | None = None,
         p_best: float | None = None,
@@ -497,6 +510,8 @@ class LShade(Algorithm):
         _check_int("pop_size", pop_size, min_pop_size, allow_none=True)
         _check_float("pop_rate", pop_rate, 0.0, 1e4, lo_open=True)
         _check_int("max_pop_size", max_pop_size, min_pop_size)
+        _check_int("init_generations", init_generations, 1)
+        _check_float("pop_floor_rate", pop_floor_rate, 0.0, 1e4)
         jso = variant == "jso"
         _check_int("memory_size", memory_size, 2 if jso else 1, allow_none=True)
         _check_float("archive_rate", archive_rate, 0.0, 100.0, allow_none=True)
@@ -529,6 +544,8 @@ class LShade(Algorithm):
         self.pop_rate = float(pop_rate)
         self.max_pop_size = int(max_pop_size)
         self.min_pop_size = int(min_pop_size)
+        self.init_generations = int(init_generations)
+        self.pop_floor_rate = float(pop_floor_rate)
         self.memory_size = int(memory_size if memory_size is not None else (5 if jso else 6))
         self.archive_rate = float(
             archive_rate if archive_rate is not None else (1.0 if jso else 2.6)
@@ -567,6 +584,8 @@ class LShade(Algorithm):
             "pop_rate": self.pop_rate,
             "max_pop_size": self.max_pop_size,
             "min_pop_size": self.min_pop_size,
+            "init_generations": self.init_generations,
+            "pop_floor_rate": self.pop_floor_rate,
             "memory_size": self.memory_size,
             "archive_rate": self.archive_rate,
             "p_best": self.p_best,
@@ -594,7 +613,8 @@ class LShade(Algorithm):
         else:
             n = min(round(self.pop_rate * dim), self.max_pop_size)
             if budget is not None:
-                n = min(n, budget // 50)
+                floor = min(n, round(self.pop_floor_rate * dim))
+                n = min(n, max(budget // self.init_generations, floor))
         return int(max(n, self.min_pop_size))
 
     # ---------------------------------------------------------------- minimise
