@@ -513,6 +513,7 @@ def test_knee_preset_shrinks_the_population_of_a_cut_budget_only():
     assert a.initial_pop_size(19, 100_000) == 114  # the floor
     assert a.initial_pop_size(19, 400_000) == 228
     assert a.initial_pop_size(19, None) == 342
+    assert a.initial_pop_size(19, 1000) == 20  # a tiny budget keeps its ~100 generations
     assert a.settings()["init_generations"] == 1750 and a.settings()["pop_floor_rate"] == 6.0
 
 

@@ -40,8 +40,9 @@ PATH_LSHADE: dict[str, Any] = {"restarts": "auto", "polish_runs": "auto"}
 #: lshade on the knee (both formulations): a budget below lshade's default 50,000·D
 #: shrinks the initial population towards budget / 1750, but not below 6·D, so a cut
 #: budget buys generations rather than breadth.  At the default budget (and down to
-#: 31,500·D) N_init stays 18·D and the run is unchanged.  Measured on the Watt I knee
-#: (D = 19, RMS over seeds 0–3 or 0–9; README, "The default optimiser"): at 200,000
+#: 31,500·D) N_init stays 18·D and the run is unchanged, as it is at 300·D or fewer
+#: (lshade's own cap, budget / 50, still applies).  Measured on the Watt I knee
+#: (D = 19, RMS over seeds 0–3 or 0–9; README, "A cut budget on the knee"): at 200,000
 #: evaluations 41.9 mm in 7 seeds of 10 and at most 51.5 mm, against 101–170 mm with
 #: N_init = 18·D; at 100,000 51.5 mm in 3 of 6 against 175–180 mm in every seed; a
 #: floor-free population of 50 at 100,000 lost feasibility in 3 seeds of 4.

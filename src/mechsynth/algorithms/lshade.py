@@ -175,6 +175,8 @@ VARIANTS = ("jso", "lshade")
 #: default budget: evaluations per design variable (when neither max_evaluations nor
 #: max_time is given); see "Budget and clock" in the module docstring.
 DEFAULT_EVALS_PER_VARIABLE = 50_000
+#: a run's budget caps the default ``N_init`` at budget / this (~100 generations).
+MIN_INIT_GENERATIONS = 50
 #: ε-rule settings that differ from :class:`~mechsynth.algorithms.selection.EpsilonRule`'s
 #: own defaults when the rule is chosen by name (explicit rule_options override them).
 EPSILON_DEFAULTS: dict[str, float] = {"tc": 0.9}
@@ -372,23 +374,23 @@ class LShade(Algorithm):
         (feasible by f, else by normalised violation).
     pop_size : int, optional
         Initial population ``N_init``; default ``round(pop_rate·D)`` capped at
-        ``max_pop_size`` and at ``run budget / init_generations`` (so that a run
-        has at least ~2·init_generations generations), but not below
-        ``pop_floor_rate·D`` (where that is below ``round(pop_rate·D)``), never
-        below ``min_pop_size``.
+        ``max_pop_size``, at ``run budget / 50`` (so that a run has at least
+        ~100 generations) and at ``run budget / init_generations`` unless that
+        is below ``pop_floor_rate·D``; never below ``min_pop_size``.
     pop_rate : float
         ``N_init / D`` when ``pop_size`` is not given (L-SHADE: 18).
     max_pop_size : int
         Cap on the default ``N_init``.
     init_generations : int
         Evaluations per initial individual below which a budget shrinks the
-        default ``N_init`` (default 50: a short budget still gets ~100
-        generations).  The knee's preset (:data:`mechsynth.presets.KNEE_LSHADE`)
-        uses 1750: on the Watt I knee a cut budget is better spent on more
-        generations of a smaller population (README, "The default optimiser").
+        default ``N_init`` (default 50, the same as the ~100-generation cap).
+        The knee's preset (:data:`mechsynth.presets.KNEE_LSHADE`) uses 1750: on
+        the Watt I knee a cut budget is better spent on more generations of a
+        smaller population (README, "A cut budget on the knee").
     pop_floor_rate : float
-        ``N_init / D`` below which a short budget does not shrink the default
-        ``N_init`` (default 0: no floor).
+        ``N_init / D`` below which ``init_generations`` does not shrink the
+        default ``N_init`` (default 0: no floor); the ~100-generation cap
+        still applies.
     min_pop_size : int
         ``N_min`` of the linear size reduction (>= 4).
     memory_size : int, optional
@@ -614,7 +616,8 @@ class LShade(Algorithm):
             n = min(round(self.pop_rate * dim), self.max_pop_size)
             if budget is not None:
                 floor = min(n, round(self.pop_floor_rate * dim))
-                n = min(n, max(budget // self.init_generations, floor))
+                n = min(n, budget // MIN_INIT_GENERATIONS,
+                        max(budget // self.init_generations, floor))
         return int(max(n, self.min_pop_size))
 
     # ---------------------------------------------------------------- minimise
