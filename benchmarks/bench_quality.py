@@ -101,7 +101,7 @@ GOALS: dict[str, Goal] = {
         "median J <= 1e-4 at 10,000 evaluations", _biped_10k,
     ),
     "knee": Goal(
-        "knee", "knee", {}, {}, "RMS", 30.0,
+        "knee", "knee", problem_defaults("knee", "lshade"), {}, "RMS", 30.0,
         "RMS <= 51.5 mm in >= 90 % of the seeds, each run <= 30 s",
         lambda v: bool(np.count_nonzero(v <= 51.5) >= math.ceil(0.9 * v.size)),
     ),

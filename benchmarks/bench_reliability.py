@@ -20,16 +20,18 @@ successes out of the seeds, the median and worst ratio ``objective / best_known`
 feasible runs, and the median wall time (``RunResult.wall_time``, the
 optimiser's own clock) and evaluations.
 
-``--problems knee,knee4,biped37,biped17`` adds the seed problems as
+``--problems knee,knee19,knee4,biped37,biped17`` adds the seed problems as
 ``mechsynth run knee`` / ``mechsynth run biped`` builds them
 (:func:`mechsynth.presets.problem_defaults` and
 :func:`~mechsynth.presets.algorithm_defaults`): ``knee`` (every constraint,
-Table 2 bounds), ``knee4`` (``formulation="fourbar"``, the lower four-bar
-alone), ``biped37`` (``cranks="variables"``, the paper's 37 variables) and
-``biped17`` (``cranks="solved"``, the default of ``mechsynth run biped``).  Their
-success is the issue's threshold on the report's headline metric
-(``RunResult.metrics``): knee RMS ≤ 41.9 mm, knee4 RMS ≤ 9.536 mm, biped J ≤
-3e-5 m², the value rounded to the threshold's digits first (the knee's best
+Table 2 bounds, its stroke ends solved: the default), ``knee19``
+(``stroke_ends="variables"``, the paper's 19 variables), ``knee4``
+(``formulation="fourbar"``, the lower four-bar alone), ``biped37``
+(``cranks="variables"``, the paper's 37 variables) and ``biped17``
+(``cranks="solved"``, the default of ``mechsynth run biped``).  Their success is
+the issue's threshold on the report's headline metric (``RunResult.metrics``):
+knee and knee19 RMS ≤ 41.9 mm, knee4 RMS ≤ 9.536 mm, biped J ≤ 3e-5 m², the
+value rounded to the threshold's digits first (the knee's best
 known design is 41.92 mm: it counts as 41.9).
 
 The goals, one summary line each at the end: at least 9 of 10 seeds (90 %)
@@ -114,8 +116,13 @@ TIME_TARGETS = 30
 #: metric, threshold, digits the metric is rounded to before the comparison, unit.
 EXTRAS: dict[str, dict[str, Any]] = {
     "knee": {"problem": "knee", "settings": {}, "metric": "rms", "threshold": 41.9,
-             "digits": 1, "unit": "mm", "text": "knee (every constraint): RMS <= 41.9 mm"},
-    "knee4": {"problem": "knee", "settings": {"formulation": "fourbar"}, "metric": "rms",
+             "digits": 1, "unit": "mm",
+             "text": "knee (every constraint, stroke ends solved): RMS <= 41.9 mm"},
+    "knee19": {"problem": "knee", "settings": {"stroke_ends": "variables"}, "metric": "rms",
+               "threshold": 41.9, "digits": 1, "unit": "mm",
+               "text": "knee, the paper's 19 variables: RMS <= 41.9 mm"},
+    "knee4": {"problem": "knee", "settings": {"formulation": "fourbar",
+                                              "stroke_ends": "variables"}, "metric": "rms",
               "threshold": 9.536, "digits": 3, "unit": "mm",
               "text": "knee, lower four-bar alone: RMS <= 9.536 mm"},
     "biped37": {"problem": "biped", "settings": {"cranks": "variables"}, "metric": "J",

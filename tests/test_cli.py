@@ -200,11 +200,19 @@ def test_biped_crank_form_follows_the_algorithm_unless_given(tmp_path, capsys):
 
 
 def test_presets_give_the_solved_biped_its_budget_unless_the_clock_is_asked_for():
-    from mechsynth.presets import BIPED_SOLVED_BUDGET, algorithm_defaults, problem_defaults
+    from mechsynth.presets import (
+        BIPED_SOLVED_BUDGET,
+        KNEE_SOLVED_BUDGET,
+        algorithm_defaults,
+        problem_defaults,
+    )
 
     assert problem_defaults("biped", "lshade") == {"cranks": "solved"}
     assert problem_defaults("biped", "de") == {"cranks": "variables"}
-    assert problem_defaults("knee", "lshade") == {}
+    assert problem_defaults("knee", "lshade") == {"stroke_ends": "solved"}
+    assert problem_defaults("knee", "ga") == {}
+    assert algorithm_defaults("knee", "lshade", 17)["max_evaluations"] == KNEE_SOLVED_BUDGET
+    assert "max_evaluations" not in algorithm_defaults("knee", "lshade", 19)
     assert algorithm_defaults("biped", "lshade", 17)["max_evaluations"] == BIPED_SOLVED_BUDGET
     assert "max_evaluations" not in algorithm_defaults("biped", "lshade", 37)
     assert algorithm_defaults("knee", "ga", 19)["nbits"]

@@ -244,12 +244,13 @@ def test_stability_marker_follows_the_slider_within_the_icr_path(knee_runs, tmp_
     prob = get_problem("knee", **data["problem_settings"])
     x = prob.design_vector(data["design"])
     angles = np.array(prob.cycle(x, n_frames=90)["angles"])
-    q_ext = float(data["design"]["theta2_1"])
+    full = prob.full_design(x)  # the paper's 19 (a default run solves its stroke ends)
+    q_ext = float(full[prob.full_variables.index("theta2_1")])
     direction = int(ks["stroke"]["flexion_input_direction"])
     sg = float(st["flexion_sign"])
 
     def rel(q):
-        m = prob.program(x[None, : prob.program.dim], np.asarray(q, dtype=float))
+        m = prob.program(full[None, : prob.program.dim], np.asarray(q, dtype=float))
         r = m.link_angle(st["thigh_link"])[0]
         if st["shank_link"] != "ground":
             r = r - m.link_angle(st["shank_link"])[0]

@@ -259,7 +259,8 @@ def test_absurd_values_are_refused_up_front(in_tmp, capsys):
     rc, _, _ = cli(capsys, "run", "knee", "--max-evals", "2000", "--out", "k", "-q",
                      "--no-plot")
     assert rc == 0
-    design = json.loads((in_tmp / "k" / "result.json").read_text())["design"]
+    # the paper's 19 variables (a default run solves the stroke ends: 17 of its own)
+    design = json.loads((in_tmp / "k" / "result.json").read_text())["report"]["full_design"]
     (in_tmp / "d.json").write_text(json.dumps({**design, "r1": 1e308}))
     rc, _, err = cli(capsys, "evaluate", "knee", "--design", "d.json")
     assert rc == 2 and "'r1'" in one_error(err)
@@ -273,7 +274,7 @@ def test_no_runtime_warning_reaches_the_user(in_tmp, capsys):
     rc, _, _ = cli(capsys, "run", "knee", "--max-evals", "2000", "--out", "k", "-q",
                    "--no-plot")
     assert rc == 0
-    design = json.loads((in_tmp / "k" / "result.json").read_text())["design"]
+    design = json.loads((in_tmp / "k" / "result.json").read_text())["report"]["full_design"]
     # a design that does not assemble anywhere: NaN kinematics throughout
     (in_tmp / "d.json").write_text(json.dumps({**design, "r1": 1e5, "r2": 1e-3}))
     env = {**os.environ, "PYTHONWARNINGS": "error::RuntimeWarning"}
@@ -381,8 +382,8 @@ def test_animate_reports_progress_and_is_fast(in_tmp, capsys):
     rc, _, _ = cli(capsys, "run", "knee", "--max-evals", "2000", "--out", "k", "-q",
                    "--no-plot")
     assert rc == 0
-    prob = get_problem("knee")
     data = json.loads((in_tmp / "k" / "result.json").read_text())
+    prob = get_problem("knee", **data["problem_settings"])
     cycle = prob.cycle(prob.design_vector(data["design"]), n_frames=60)
     seen = []
     t0 = time.perf_counter()

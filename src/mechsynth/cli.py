@@ -46,7 +46,7 @@ def _console(quiet: bool = False, stderr: bool = False) -> Console:
 def _problem_settings(name: str, **opts: Any) -> dict[str, Any]:
     """CLI options that apply to a problem, as its constructor settings."""
     allowed = {
-        "knee": ("length_max", "pivot_box"),
+        "knee": ("length_max", "pivot_box", "stroke_ends"),
         "biped": ("length_max", "cranks"),
     }.get(name, ())
     out = {}
@@ -231,6 +231,10 @@ _problem_options = [
     click.option("--cranks", type=click.Choice(["variables", "solved"]),
                  help="Biped: crank angles as design variables (the paper's 37) or solved "
                       "per point (17 variables). run: solved for lshade, else variables."),
+    click.option("--stroke-ends", type=click.Choice(["variables", "solved"]),
+                 help="Knee: eqs. 9-14 as constraints on the paper's 19 variables, or "
+                      "solved per design (theta2_1, theta2_6 at the collinear crank angles, "
+                      "r6, r7 in closed form: 17 variables)  [default: variables]"),
 ]
 
 _path_options = [
@@ -523,7 +527,8 @@ def _save_pictures(data: dict[str, Any], folder: Path, unit: str) -> list[Path]:
 def run_cmd(target: str, algorithm: str | None, seed: int, population: int | None,
             generations: int | None, cr: float | None, max_evals: int | None,
             max_time: float | None, length_max: float | None, pivot_box: float | None,
-            cranks: str | None, targets: str | None, timing: str | None, unit: str | None,
+            cranks: str | None, stroke_ends: str | None, targets: str | None,
+            timing: str | None, unit: str | None,
             linkage: str | None, tracked: str | None,
             out: str | None, force: bool, allow_roots: tuple[str, ...], quiet: bool,
             as_json: bool, no_plot: bool, **task_opts: Any) -> None:
@@ -544,7 +549,8 @@ def run_cmd(target: str, algorithm: str | None, seed: int, population: int | Non
         from .problemfile import load_problem_file
 
         given = [f for f, v in (("--length-max", length_max), ("--pivot-box", pivot_box),
-                                 ("--cranks", cranks), ("--targets", targets),
+                                 ("--cranks", cranks), ("--stroke-ends", stroke_ends),
+                                 ("--targets", targets),
                                  ("--timing", timing), ("--unit", unit),
                                  ("--linkage", linkage), ("--tracked", tracked),
                                  *(("--" + k.replace("_", "-"), v)
@@ -564,16 +570,20 @@ def run_cmd(target: str, algorithm: str | None, seed: int, population: int | Non
     elif allow_roots:
         raise UserError("--allow-root applies to a problem FILE.toml only")
     elif target == "path":
-        if length_max is not None or pivot_box is not None or cranks is not None:
-            raise UserError("--length-max/--pivot-box/--cranks do not apply to 'path'; use a "
+        if length_max is not None or pivot_box is not None or cranks is not None or (
+                stroke_ends is not None):
+            raise UserError("--length-max/--pivot-box/--cranks/--stroke-ends do not apply to "
+                            "'path'; use a "
                             "problem file's [bounds] (mechsynth example path)")
         if any(v is not None for v in task_opts.values()):
             raise UserError("--angle-unit/--link/--output-link/--function/--match/... apply to "
                             "the 'motion', 'function' and 'curve' problems")
         problem = _path_from_cli(targets, timing, unit, err, linkage, tracked)
     elif target in ("motion", "function", "curve"):
-        if length_max is not None or pivot_box is not None or cranks is not None:
-            raise UserError(f"--length-max/--pivot-box/--cranks do not apply to '{target}'")
+        if length_max is not None or pivot_box is not None or cranks is not None or (
+                stroke_ends is not None):
+            raise UserError(f"--length-max/--pivot-box/--cranks/--stroke-ends do not apply to "
+                            f"'{target}'")
         problem = _task_from_cli(target, targets, timing, unit, linkage, tracked, task_opts,
                                  err)
     else:
@@ -587,7 +597,7 @@ def run_cmd(target: str, algorithm: str | None, seed: int, population: int | Non
         from .presets import problem_defaults
 
         settings = _problem_settings(target, length_max=length_max, pivot_box=pivot_box,
-                                     cranks=cranks)
+                                     cranks=cranks, stroke_ends=stroke_ends)
         problem = build_problem(target, **{**problem_defaults(target, algorithm), **settings})
     algorithm = algorithm or DEFAULT_ALGORITHM.get(problem.name, "lshade")
     from .presets import algorithm_defaults
@@ -743,7 +753,8 @@ def _settings_for_evaluate(path: str, data: Any, name: str,
 @click.option("--json", "as_json", is_flag=True, help="Print the evaluation as JSON.")
 @click.option("--plot", type=click.Path(dir_okay=False), help="Write the picture to this PNG.")
 def evaluate_cmd(problem_name: str, design_file: str, length_max: float | None,
-                 pivot_box: float | None, cranks: str | None, targets: str | None,
+                 pivot_box: float | None, cranks: str | None, stroke_ends: str | None,
+                 targets: str | None,
                  timing: str | None, unit: str | None, linkage: str | None,
                  tracked: str | None, as_json: bool, plot: str | None) -> None:
     """Evaluate a given design (named variables) and print its report.
@@ -763,8 +774,10 @@ def evaluate_cmd(problem_name: str, design_file: str, length_max: float | None,
         build_problem(problem_name)  # the unknown-problem message
     data = _read_json(design_file, "design file")
     if problem_name == "path":
-        if length_max is not None or pivot_box is not None or cranks is not None:
-            raise UserError("--length-max/--pivot-box/--cranks do not apply to 'path'")
+        if length_max is not None or pivot_box is not None or cranks is not None or (
+                stroke_ends is not None):
+            raise UserError("--length-max/--pivot-box/--cranks/--stroke-ends do not apply to "
+                            "'path'")
         stored = isinstance(data, dict) and isinstance(data.get("problem_settings"), dict)
         if targets or not stored:
             if not targets:
@@ -782,7 +795,8 @@ def evaluate_cmd(problem_name: str, design_file: str, length_max: float | None,
             raise UserError("--targets/--timing/--unit/--linkage/--tracked apply to the "
                             "'path' problem only")
         cli_settings = _problem_settings(problem_name, length_max=length_max,
-                                         pivot_box=pivot_box, cranks=cranks)
+                                         pivot_box=pivot_box, cranks=cranks,
+                                         stroke_ends=stroke_ends)
         settings = _settings_for_evaluate(design_file, data, problem_name, cli_settings, err)
         problem = build_problem(problem_name, **settings)
     design = design_from(design_file, data, problem)

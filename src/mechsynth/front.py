@@ -956,6 +956,11 @@ class _Display:
 @click.option("--formulation", type=click.Choice(["default", "paper", "fourbar"]),
               help="With --objectives: the knee formulation (fourbar: the plain four-bar "
                    "knee).")
+@click.option("--stroke-ends", type=click.Choice(["variables", "solved"]),
+              help="With --objectives: the six-bar knee's eqs. 9-14 as constraints on its "
+                   "19 variables, or solved per design (17 variables)  [default: solved for "
+                   "the six-bar: on the equalities alone the set collapses to copies of one "
+                   "design]")
 @click.option("--file", "problem_file", type=click.Path(dir_okay=False),
               help="With --objectives: knee settings (suite, suite_constraints, bounds) from "
                    "this problem file.")
@@ -964,7 +969,7 @@ def front_command(problem_name: str, minimum: float | None, maximum: float | Non
                   max_time: float | None, pivot_ratio: float, out: str, resume: bool,
                   no_warm_start: bool, quiet: bool, objectives: str | None, seed: int,
                   pop_size: int | None, no_anchors: bool, formulation: str | None,
-                  problem_file: str | None) -> None:
+                  stroke_ends: str | None, problem_file: str | None) -> None:
     """Trade-off between ICR error and size envelope: optimise PROBLEM (knee) at each L.
 
     \b
@@ -988,10 +993,11 @@ def front_command(problem_name: str, minimum: float | None, maximum: float | Non
                               for o in size_only)
             raise UserError(f"{names}: option(s) of the size front, not of --objectives")
         _pareto_command(problem_name, objectives, seed, max_evals, pop_size, no_anchors,
-                        formulation, problem_file, out, quiet)
+                        formulation, problem_file, out, quiet, stroke_ends)
         return
     mo_only = [f"--{n.replace('_', '-')}" for n in ("seed", "pop_size", "no_anchors",
-                                                    "formulation", "problem_file")
+                                                    "formulation", "stroke_ends",
+                                                    "problem_file")
                if ctx.get_parameter_source(n) == click.core.ParameterSource.COMMANDLINE]
     if mo_only:
         raise UserError(f"{', '.join(mo_only).replace('--problem-file', '--file')}: "
@@ -1041,7 +1047,8 @@ def front_command(problem_name: str, minimum: float | None, maximum: float | Non
 
 def _pareto_command(problem_name: str, objectives: str, seed: int, max_evals: int | None,
                     pop_size: int | None, no_anchors: bool, formulation: str | None,
-                    problem_file: str | None, out: str, quiet: bool) -> None:
+                    problem_file: str | None, out: str, quiet: bool,
+                    stroke_ends: str | None = None) -> None:
     """``front PROBLEM --objectives ...``: the Pareto set (:mod:`mechsynth.pareto`)."""
     from .pareto import DEFAULT_PARETO_EVALUATIONS, PARETO_PROBLEMS, trace_pareto
     from .report.tables import make_console
@@ -1060,6 +1067,13 @@ def _pareto_command(problem_name: str, objectives: str, seed: int, max_evals: in
         settings = {k: v for k, v in spec.problem_settings.items() if k != "objective"}
     if formulation is not None:
         settings["formulation"] = formulation
+    if stroke_ends is not None:
+        settings["stroke_ends"] = stroke_ends
+    elif (settings.get("formulation", "default") != "fourbar"
+          and settings.get("inactive_joints", "collinear") == "collinear"):
+        # the six-bar's eqs. 9-14 solved: as equalities to 1e-4 its feasible designs
+        # form a thin set, and the search finds only copies of its first anchor (README)
+        settings.setdefault("stroke_ends", "solved")
     budget = max_evals if max_evals is not None else DEFAULT_PARETO_EVALUATIONS
     console = make_console(stderr=True)
     state = {"last": 0.0}
@@ -1069,6 +1083,9 @@ def _pareto_command(problem_name: str, objectives: str, seed: int, max_evals: in
             return
         if e["event"] == "anchor":
             console.print(f"anchor {e['index'] + 1}/{e['of']}: {e['term']} alone")
+        elif e["event"] == "polode_end":
+            console.print(f"the polode end: {', '.join(e['variables'])} around the "
+                          "feasibility anchor (gde3)")
         elif e["event"] == "search":
             console.print("multi-objective search (gde3)")
         elif e["event"] == "gen" and time.perf_counter() - state["last"] > 5.0:

@@ -12,12 +12,15 @@ comparison rule that decides feasibility in a single-objective run.
 
 Anchors
 -------
-The knee's feasible set is thin: the flexions at points 1 and 6 and the
-inactive joints are equalities to 1e-4 (eqs. 9–14), and a multi-objective
+The knee's feasible set is thin where eqs. 9–14 (the flexions at points 1 and 6
+and the inactive joints, equalities to 1e-4) are constraints: a multi-objective
 search from random designs spends its whole budget without meeting them
 (measured: 60,000 evaluations from random designs, and three 10,000-evaluation
-single-term lshade runs, found no feasible design).  So with ``anchors=True``
-(default) the search starts from designs that meet them:
+single-term lshade runs, found no feasible design).  So on the six-bar the set
+solves them per design unless told otherwise (``stroke_ends="solved"``, set by
+``mechsynth front knee --objectives``; :mod:`~mechsynth.problems.knee_ends`), and
+with ``anchors=True`` (default) the search starts from designs that meet every
+constraint:
 
 1. a *feasibility anchor*: one :class:`~mechsynth.algorithms.lshade.LShade` run
    of ``feasibility_evaluations`` (default :data:`DEFAULT_FEASIBILITY_EVALUATIONS`)
@@ -28,16 +31,26 @@ single-term lshade runs, found no feasible design).  So with ``anchors=True``
    with that term alone as the objective, the same constraints, its initial
    population holding the feasibility anchor, on an equal share
    ``anchor_share`` of ``max_evaluations``;
-3. the multi-objective search (:class:`~mechsynth.algorithms.gde3.GDE3`, Deb's
+3. the *polode end*, where the problem declares variables that the polode does
+   not read (``polode_free_variables``: the Watt I's r8 and r10 with its stroke
+   ends solved): GDE3 over those alone, every other variable held at the
+   feasibility anchor's value, on :data:`DEFAULT_END_SHARE` of the rest of the
+   budget.  Its set is flat in the polode, so only the designs that no other
+   beats by more than 1e-3 of the anchors' spread in every term (additive
+   ε-dominance, Laumanns et al. 2002) go on as seeds; without that, near-copies
+   with α in metres filled half the front (measured);
+4. the multi-objective search (:class:`~mechsynth.algorithms.gde3.GDE3`, Deb's
    rule, so that a seeded feasible design is never replaced by an infeasible
-   one) from a population holding every anchor, on the rest of the budget.
+   one) from a population holding every anchor and the polode end's designs,
+   on the rest of the budget.
 
-The anchors' results are recorded (``anchors`` in ``pareto.json``); their
-designs compete like any other, so a dominated anchor is not reported.  How
-wide a front this finds depends on the linkage: on the four-bar knee
-(``formulation = "fourbar"``, inequality constraints only) the search spreads
-over the whole trade-off; on the Watt I the feasible designs it finds around
-an anchor are few (README, "A knee a prosthetist would fit").
+The anchors' results are recorded (``anchors`` in ``pareto.json``, the polode
+end in its ``algorithm_settings``); their designs compete like any other, so a
+dominated anchor is not reported.  How wide a front this finds depends on the
+linkage: on the four-bar knee (``formulation = "fourbar"``, inequality
+constraints only) the search spreads over the whole trade-off; on the Watt I
+with its stroke ends solved it spans the stability-gain trade-off, with a gap
+between the polode end and the rest (README, "A knee a prosthetist would fit").
 
 Files (in ``out_dir/pareto/``)
 ------------------------------
@@ -72,6 +85,7 @@ from .errors import UserError
 
 __all__ = [
     "DEFAULT_ANCHOR_SHARE",
+    "DEFAULT_END_SHARE",
     "DEFAULT_FEASIBILITY_EVALUATIONS",
     "DEFAULT_PARETO_EVALUATIONS",
     "PARETO_PROBLEMS",
@@ -88,6 +102,9 @@ DEFAULT_PARETO_EVALUATIONS = 120_000
 DEFAULT_ANCHOR_SHARE = 0.3
 #: budget of the feasibility anchor (the problem's own, cheap objective).
 DEFAULT_FEASIBILITY_EVALUATIONS = 150_000
+#: share of the search budget for the polode end (the variables the polode does not
+#: read, around the feasibility anchor), where the problem declares such variables.
+DEFAULT_END_SHARE = 0.25
 SCHEMA = "mechsynth-pareto/1"
 
 
@@ -102,11 +119,13 @@ class TermsView:
         The objective terms, in order (the columns of ``F``).
     """
 
-    def __init__(self, problem: Any, terms: Sequence[str]) -> None:
+    def __init__(self, problem: Any, terms: Sequence[str], lower: Any = None,
+                 upper: Any = None) -> None:
         self.problem = problem
         self.terms = tuple(terms)
-        self.lower = problem.lower
-        self.upper = problem.upper
+        #: the box searched: the problem's, or a part of it (``lower``/``upper`` given)
+        self.lower = problem.lower if lower is None else lower
+        self.upper = problem.upper if upper is None else upper
         self.periodic = getattr(problem, "periodic", None)
 
     def evaluate_objectives(self, X: Any) -> tuple[Any, Any]:
@@ -337,7 +356,6 @@ def trace_pareto(
                 "algorithm_settings": alg.settings(),
             })
         x0 = X_a
-    emit({"event": "search"})
     settings: dict[str, Any] = {"rule": "deb"}
     if pop_size is not None:
         settings["pop_size"] = int(pop_size)
@@ -348,6 +366,34 @@ def trace_pareto(
     left = budget - used
     if left < 1:
         raise UserError(f"--max-evals {budget}: nothing left for the search after the anchors")
+    # The polode end: the terms' trade-off at the feasibility anchor's polode, searched
+    # over the variables the polode does not read (the Watt I's r8, r10 with its stroke
+    # ends solved), every other variable held at the anchor's value.
+    free = [prob.variables.index(v) for v in getattr(prob, "polode_free_variables", ())]
+    end_info: dict[str, Any] | None = None
+    if anchors and free and "polode" in obj and anchor_rows[0]["feasible"]:
+        n_end = int(left * DEFAULT_END_SHARE)
+        lo = np.array(X_a[0], dtype=float)
+        hi = lo.copy()
+        lo[free] = prob.lower[free]
+        hi[free] = prob.upper[free]
+        emit({"event": "polode_end", "variables": [prob.variables[i] for i in free]})
+        res_end = mo.minimize(TermsView(prob, obj, lo, hi), Termination(max_evaluations=n_end),
+                              seed=root.spawn(1)[0], x0=X_a[:1],
+                              callback=lambda info: emit({"event": "gen", **info}) and None)
+        used += int(res_end.nfev)
+        left -= int(res_end.nfev)
+        # its set is flat (the polode fixed): keep the designs no other beats by more
+        # than 1e-3 of the anchors' spread in every term, so that copies differing in a
+        # fourth digit do not crowd the front out of the search
+        fin = np.isfinite(F_a).all(axis=1)
+        spread = np.ptp(F_a[fin], axis=0) if fin.sum() > 1 else np.ones(len(obj))
+        keep = _eps_nondominated(res_end.F, 1e-3 * np.where(spread > 0, spread, 1.0))
+        x0 = np.vstack([X_a, res_end.X[keep]])
+        end_info = {"variables": [prob.variables[i] for i in free],
+                    "evaluations": int(res_end.nfev), "designs": int(res_end.X.shape[0]),
+                    "kept": int(keep.sum())}
+    emit({"event": "search"})
     res = mo.minimize(view, Termination(max_evaluations=left), seed=ss_search,
                       callback=lambda info: emit({"event": "gen", **info}) and None, x0=x0)
     feasible = bool(res.evaluation.feasible.all()) and res.X.shape[0] > 0
@@ -374,7 +420,8 @@ def trace_pareto(
         algorithm_settings={"search": mo.settings(), "anchors": bool(anchors),
                             "anchor_share": float(anchor_share) if anchors else 0.0,
                             "feasibility_evaluations": cheap,
-                            "max_evaluations": int(budget)},
+                            "max_evaluations": int(budget),
+                            **({"polode_end": end_info} if end_info is not None else {})},
         problem_settings=jsonable(prob.settings()), anchors=anchor_rows,
         evaluations=cheap + used + int(res.nfev), generations=int(res.nit),
         wall_time=time.perf_counter() - t0, feasible=feasible, message=res.message,
@@ -382,6 +429,23 @@ def trace_pareto(
     )
     _write(result, prob, X, mo, ss_search, res, pdir, plot)
     return result
+
+
+def _eps_nondominated(F: Any, eps: Any) -> Any:
+    """Mask of the rows of ``F`` (minimised) kept by additive ε-dominance (Laumanns et
+    al. 2002): in order of the summed terms scaled by ``eps``, a row is kept unless a
+    kept one is within ``eps`` of it or better in every term.  Non-finite rows are dropped."""
+    import numpy as np
+
+    F = np.asarray(F, dtype=float)
+    ok = np.isfinite(F).all(axis=1)
+    keep = np.zeros(F.shape[0], dtype=bool)
+    kept: list[int] = []
+    for i in sorted(np.flatnonzero(ok), key=lambda i: float(np.sum(F[i] / eps))):
+        if not any(np.all(F[j] - eps <= F[i]) for j in kept):
+            kept.append(int(i))
+            keep[i] = True
+    return keep
 
 
 # ------------------------------------------------------------------- outputs

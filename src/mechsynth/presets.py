@@ -14,6 +14,7 @@ __all__ = [
     "BIPED_SOLVED_BUDGET",
     "BIPED_SOLVED_POLISH_SHARE",
     "KNEE_LSHADE",
+    "KNEE_SOLVED_BUDGET",
     "PATH_LSHADE",
     "algorithm_defaults",
     "paper_settings",
@@ -48,6 +49,14 @@ PATH_LSHADE: dict[str, Any] = {"restarts": "auto", "polish_runs": "auto"}
 #: floor-free population of 50 at 100,000 lost feasibility in 3 seeds of 4.
 KNEE_LSHADE: dict[str, Any] = {"init_generations": 1750, "pop_floor_rate": 6.0}
 
+#: lshade's budget on the Watt I knee with its stroke ends solved (17 variables, the
+#: default of ``mechsynth run knee``): eqs. 9-14 hold by construction, so the search
+#: needs far fewer evaluations than lshade's 50,000·D.  Measured (README, "The
+#: knee's stroke ends solved"; seeds 0-9, RMS, two runs side by side): 41.92 mm in
+#: 10 of 10 at 300,000 (12.4 s a run), 9 of 10 at 200,000 and 5 of 10 at 100,000,
+#: against 9 of 10 for the paper's 19 variables at their default 950,000 (16.7 s).
+KNEE_SOLVED_BUDGET = 300_000
+
 
 def paper_settings(problem: str, algorithm: str, dim: int | None = None) -> dict[str, Any]:
     """Default settings of ``algorithm`` for ``problem`` as the seed paper used them.
@@ -75,11 +84,17 @@ def problem_defaults(problem: str, algorithm: str) -> dict[str, Any]:
     (``cranks="solved"``: 17 variables; see
     :mod:`mechsynth.problems.biped`), and left as design variables, the paper's
     37-variable problem, for the seed algorithms ``de`` and ``ga`` (their runs
-    reproduce the paper's setting).  Explicit settings override these; a
-    result records the settings it ran with.
+    reproduce the paper's setting).  Likewise the knee's stroke ends (eqs. 9–14)
+    are solved per design for ``lshade`` (``stroke_ends="solved"``: 17 variables;
+    :mod:`mechsynth.problems.knee_ends`) and constraints on the paper's 19 for
+    ``ga`` and ``de``.  Explicit settings override these (the knee's four-bar
+    formulation needs ``stroke_ends="variables"``); a result records the settings
+    it ran with.
     """
     if problem == "biped":
         return {"cranks": "solved" if algorithm == "lshade" else "variables"}
+    if problem == "knee" and algorithm == "lshade":
+        return {"stroke_ends": "solved"}
     return {}
 
 
@@ -91,13 +106,16 @@ def algorithm_defaults(problem: str, algorithm: str, dim: int | None = None) -> 
     evaluations and :data:`BIPED_SOLVED_POLISH_SHARE`; on path and curve
     problems :data:`PATH_LSHADE` (independent restarts, each run's best
     polished on the residuals); on the knee :data:`KNEE_LSHADE` (a cut budget
-    shrinks the initial population).
+    shrinks the initial population) and, with its stroke ends solved (``dim`` 17),
+    :data:`KNEE_SOLVED_BUDGET` evaluations.
     """
     out = paper_settings(problem, algorithm, dim)
     if problem in ("path", "curve") and algorithm == "lshade":
         out.update(PATH_LSHADE)
     if problem == "knee" and algorithm == "lshade":
         out.update(KNEE_LSHADE)
+        if dim == 17:  # the Watt I knee with its stroke ends solved
+            out["max_evaluations"] = KNEE_SOLVED_BUDGET
     if problem == "biped" and algorithm == "lshade" and dim == 17:
         out["max_evaluations"] = BIPED_SOLVED_BUDGET
         out["polish_share"] = BIPED_SOLVED_POLISH_SHARE

@@ -124,6 +124,16 @@ assembles over the whole crank turn anyway).  Eq. 6 (transmission, a property
 of r1 … r4 alone) is off by default and may be switched on with
 ``transmission``.  The objective is unchanged.
 
+``stroke_ends="solved"`` (the default of ``mechsynth run knee`` with lshade,
+:func:`~mechsynth.presets.problem_defaults`) keeps the six-bar and its every
+constraint but solves eqs. 9–14 per design instead of searching for them: θ2^1
+and θ2^6 go to the crank angles nearest them where A, B, E are collinear, and
+r6, r7 are those that put the thigh at ``flexion_deg`` there, both in closed form
+(:mod:`~mechsynth.problems.knee_ends`).  The design vector loses r6 and r7 (17
+variables); :meth:`KneeProblem.full_design` gives the paper's 19, which every
+report, picture and drawing reads, and the declared constraints of eqs. 9–14
+stay as the check.
+
 Circuits: ``sigma = +1`` (C left of B → D) and ``tau = +1`` (G left of E → F)
 by default.  They are the circuits on which the published design works: on
 sigma = +1 its whole six-bar assembles over the full crank turn and its
@@ -154,6 +164,7 @@ from ..kinematics.loops import triangle_margin, wrap_angle
 from .base import DesignError, Problem, finite_setting
 from .constraints import ConstraintSet, Declared
 from .knee_data import TABLE1_TARGETS, TABLE4_DESIGN, TABLE4_NOTES, TABLE4_PRINTED, TABLE5_POINTS
+from .knee_ends import solve_stroke_ends
 from .knee_suite import (
     LIMITS,
     OBJECTIVE_TERMS,
@@ -202,6 +213,8 @@ FOURBAR_VARIABLES = (
     *(f"theta2_{i}" for i in range(1, N_POINTS + 1)),
 )
 INACTIVE_MODES = ("collinear", "literal", "off")
+#: ``stroke_ends``: eqs. 9–14 as constraints on design variables, or solved per design
+STROKE_ENDS = ("variables", "solved")
 TRANSMISSION_MODES = ("eq6", "both", "off")
 _QUIET = {"invalid": "ignore", "divide": "ignore", "over": "ignore"}
 
@@ -584,6 +597,15 @@ class KneeProblem(Problem):
         Tolerance of eqs. 11–12 (rad).
     inactive_tol : float
         Tolerance of eqs. 13–14 (|sin| for "collinear", rad for "literal").
+    stroke_ends : {"variables", "solved"}
+        "variables" (default): eqs. 9–14 are constraints on the 19 design variables,
+        as in the paper.  "solved": per design, θ2^1 and θ2^6 are moved to the
+        crank angles nearest them where A, B, E are collinear (eqs. 13–14) and r6,
+        r7 are those that put the thigh at ``flexion_deg`` there (eqs. 9–12), in
+        closed form (:mod:`~mechsynth.problems.knee_ends`); the design vector
+        loses r6 and r7 (17 variables), :meth:`full_design` gives the paper's 19,
+        and the constraints of eqs. 9–14 stay as the check.  Six-bar with
+        ``inactive_joints="collinear"`` only.
     suite : mapping, optional
         The knee suite's leg, alignment and metric settings
         (:class:`~mechsynth.problems.knee_suite.KneeSuiteSettings`, keys as its
@@ -640,6 +662,7 @@ class KneeProblem(Problem):
         flexion_deg: Sequence[float] = (0.0, 65.0),
         flexion_tol: float = 1e-4,
         inactive_tol: float = 1e-4,
+        stroke_ends: str = "variables",
         suite: Mapping[str, Any] | KneeSuiteSettings | None = None,
         suite_constraints: Mapping[str, Any] | None = None,
         objective: str | Mapping[str, float] | None = None,
@@ -730,6 +753,17 @@ class KneeProblem(Problem):
         self.flexion_deg = fl
         self.flexion_tol = _positive("flexion_tol", flexion_tol)
         self.inactive_tol = _positive("inactive_tol", inactive_tol)
+        if stroke_ends not in STROKE_ENDS:
+            raise ValueError(f"knee: setting 'stroke_ends' must be one of "
+                             f"{', '.join(STROKE_ENDS)}, got {stroke_ends!r}")
+        if stroke_ends == "solved" and (self.fourbar or inactive_joints != "collinear"):
+            raise ValueError(
+                "knee: setting 'stroke_ends' = 'solved' solves eqs. 9-14 (the inactive "
+                "joints read as A, B, E collinear, and the flexion), so it needs the six-bar "
+                "and inactive_joints = 'collinear'; got formulation "
+                f"{formulation!r}, inactive_joints {inactive_joints!r}")
+        #: "solved": θ2^1, θ2^6 and r6, r7 solved per design (:mod:`.knee_ends`)
+        self.stroke_ends = stroke_ends
 
         n_len = 4 if self.fourbar else 10
         self.variables = FOURBAR_VARIABLES if self.fourbar else VARIABLES
@@ -739,13 +773,21 @@ class KneeProblem(Problem):
         self._th2 = slice(n_len + 3, n_len + 3 + N_POINTS)
         lo = [0.0] * n_len + [-self.pivot_box, -self.pivot_box, 0.0] + [0.0] * N_POINTS
         hi = [self.length_max] * n_len + [self.pivot_box, self.pivot_box, TWO_PI] + [TWO_PI] * 6
-        self.lower = np.array(lo)
-        self.upper = np.array(hi)
+        #: the 19 (four-bar: 13) variables of the paper's design vector, which the
+        #: evaluation, reports and pictures read (:meth:`full_design`)
+        self.full_variables = self.variables
+        #: columns of the full vector that are design variables (all but r6, r7 when
+        #: the stroke ends are solved)
+        self._keep = np.array([i for i, v in enumerate(self.full_variables)
+                               if not (self.stroke_ends == "solved" and v in ("r6", "r7"))])
+        self.variables = tuple(self.full_variables[i] for i in self._keep)
+        self.lower = np.array(lo)[self._keep]
+        self.upper = np.array(hi)[self._keep]
         #: the compiled description (:func:`knee_program`): every position this problem reads
         self.program = knee_program(self.sigma, self.tau, self.fourbar)
-        if self.program.columns != self.variables[: self._ncols]:  # pragma: no cover - guard
+        if self.program.columns != self.full_variables[: self._ncols]:  # pragma: no cover
             raise RuntimeError(f"knee: the description's columns {self.program.columns} are not "
-                               f"the problem's variables {self.variables[: self._ncols]}")
+                               f"the problem's variables {self.full_variables[: self._ncols]}")
         #: the coupler link whose ICR relative to the ground is the objective
         self.coupler = _LOWER_LINKS[COUPLER] if self.fourbar else COUPLER
         self._suite_settings(suite, suite_constraints, objective)
@@ -785,6 +827,7 @@ class KneeProblem(Problem):
             "flexion_deg": list(self.flexion_deg),
             "flexion_tol": self.flexion_tol,
             "inactive_tol": self.inactive_tol,
+            **({"stroke_ends": self.stroke_ends} if self.stroke_ends != "variables" else {}),
             # the knee suite's settings only where they are given (the seed problem's
             # settings stay as they were)
             **({"suite": self._suite_given} if self._suite_given is not None else {}),
@@ -874,8 +917,12 @@ class KneeProblem(Problem):
         See :mod:`~mechsynth.problems.knee_suite`; the thigh and shank links and
         the leg come from the ``suite`` setting.
         """
-        X = np.atleast_2d(np.asarray(X, dtype=float))
-        return knee_suite(self.program, X[:, : self._ncols], X[:, self._th2.start],
+        return self._suite_of(self.full_design(np.atleast_2d(np.asarray(X, dtype=float))),
+                              keep_joints)
+
+    def _suite_of(self, F: NDArray[np.float64], keep_joints: bool = False) -> SuiteResult:
+        """:meth:`knee_suite` of full design vectors (:meth:`full_design`)."""
+        return knee_suite(self.program, F[:, : self._ncols], F[:, self._th2.start],
                           self.suite, keep_joints=keep_joints)
 
     def _objective_of(self, pop: _Population) -> NDArray[np.float64]:
@@ -1065,11 +1112,13 @@ class KneeProblem(Problem):
         with ``upper_along_stroke``, at the ``5·K`` angles inside the stroke),
         then the declared constraints.
         """
+        if self.stroke_ends == "solved":
+            X = self._full_block(X)
         with np.errstate(**_QUIET):
             pop = _Population(self, X)
             if not self.suite_active:
                 return pop.f, self.constraint_set.evaluate(pop, pop.n)
-            pop.suite = self.knee_suite(X)
+            pop.suite = self._suite_of(X)
             return self._objective_of(pop), self.constraint_set.evaluate(pop, pop.n)
 
     def evaluate_terms(self, X: ArrayLike, terms: Sequence[str]) -> tuple[
@@ -1108,11 +1157,11 @@ class KneeProblem(Problem):
         need_suite = self.suite_active or any(t != "polode" for t in terms)
         Fs, fs, gs = [], [], []
         for i in range(0, max(X.shape[0], 1), self.chunk_size):
-            Xc = X[i: i + self.chunk_size]
+            Xc = self._full_block(X[i: i + self.chunk_size])
             with np.errstate(**_QUIET):
                 pop = _Population(self, Xc)
                 if need_suite:
-                    pop.suite = self.knee_suite(Xc)
+                    pop.suite = self._suite_of(Xc)
                 cols = [pop.f if t == "polode" else _objective_term(pop.suite, t)
                         for t in terms]
                 Fs.append(np.column_stack(cols) if cols else np.zeros((pop.n, 0)))
@@ -1149,10 +1198,77 @@ class KneeProblem(Problem):
 
     # --------------------------------------------------------------- report
     def _design(self, x: ArrayLike) -> NDArray[np.float64]:
+        """One design as the full vector (:meth:`full_design`), its size checked."""
         x = np.asarray(x, dtype=float).reshape(-1)
         if x.size != self.dim:
             raise DesignError(f"{self.name}: a design has {self.dim} variables, got {x.size}")
-        return x
+        return self.full_design(x)
+
+    # ------------------------------------------------------------ stroke ends
+    def _full_block(self, X: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Designs (n, dim) as full vectors (n, 19): with ``stroke_ends="solved"``
+        θ2^1, θ2^6 at the collinear crank angles and r6, r7 from the flexion
+        (:func:`~mechsynth.problems.knee_ends.solve_stroke_ends`); else ``X``."""
+        if self.stroke_ends != "solved":
+            return X
+        n = X.shape[0]
+        F = np.empty((n, len(self.full_variables)))
+        F[:, self._keep] = X
+        F[:, 5:7] = 0.5 * self.length_max  # not read by the solve (E, F need neither)
+        th = self._th2
+        t1, t6, r6, r7 = solve_stroke_ends(self.program, F[:, : self._ncols],
+                                           F[:, [th.start, th.stop - 1]], self.flexion_deg,
+                                           (0.0, self.length_max))
+        F[:, th.start] = t1
+        F[:, th.stop - 1] = t6
+        F[:, 5] = r6
+        F[:, 6] = r7
+        return F
+
+    def design_vector(self, design: Mapping[str, Any], where: str = "design") -> np.ndarray:
+        """:meth:`Problem.design_vector`, saying what to do with a solved-ends design."""
+        try:
+            return super().design_vector(design, where)
+        except DesignError as e:
+            if (self.stroke_ends == "variables" and isinstance(design, Mapping)
+                    and {"r6", "r7"}.isdisjoint(design)
+                    and set(design) == set(self.variables) - {"r6", "r7"}):
+                raise DesignError(
+                    f"{e} (a design of the knee with its stroke ends solved, the default of "
+                    "'mechsynth run knee': evaluate it with --stroke-ends solved, or pass its "
+                    "result.json, which carries its settings)") from None
+            raise
+
+    @property
+    def polode_free_variables(self) -> tuple[str, ...]:
+        """Variables that the polode objective (eq. 18) does not read and that can move alone.
+
+        With ``stroke_ends="solved"``: r8 and r10, the sides of the ternary link CDF,
+        which place F, i.e. only the upper loop (whose r6, r7 are solved from it):
+        the lower four-bar, E and so the collinear crank angles do not move.  A Pareto
+        set searches them around its feasibility anchor (:mod:`mechsynth.pareto`).  Else
+        none: with eqs. 9–14 as constraints r6, r7, r8 and r10 can move only together.
+        """
+        return ("r8", "r10") if self.stroke_ends == "solved" else ()
+
+    def full_design(self, X: ArrayLike) -> NDArray[np.float64]:
+        """Designs as the paper's full vectors ``r1 … r10, x0, y0, theta1, theta2_1 … 6``.
+
+        With ``stroke_ends="variables"`` (the default) a copy of ``X``; with
+        ``"solved"`` (17 variables: no r6, r7) θ2^1 and θ2^6 are moved to the crank
+        angles where A, B, E are collinear nearest to them (eqs. 13–14) and r6, r7
+        are those that put the thigh at ``flexion_deg`` there (eqs. 9–12), in closed
+        form (:mod:`~mechsynth.problems.knee_ends`).  Shape kept: (d,) or (k, d).
+        """
+        X = np.asarray(X, dtype=float)
+        one = X.ndim == 1
+        X2 = np.atleast_2d(X)
+        if X2.shape[1] != self.dim:
+            raise DesignError(f"{self.name}: a design has {self.dim} variables, "
+                              f"got {X2.shape[1]}")
+        with np.errstate(**_QUIET):
+            out = self._full_block(X2).copy()
+        return out[0] if one else out
 
     def _motion(self, x: NDArray[np.float64], theta2: ArrayLike) -> Motion:
         """The program for one design ``x`` at crank angles ``theta2`` (p,): arrays (1, p)."""
@@ -1160,7 +1276,10 @@ class KneeProblem(Problem):
 
     def stroke_angles(self, x: ArrayLike, per_increment: int = 24) -> NDArray[np.float64]:
         """Crank angles from θ2^1 to θ2^6 along the stroke (as :func:`stroke_increments`)."""
-        th2 = np.asarray(x, dtype=float).reshape(-1)[self._th2]
+        return self._stroke_path(self._design(x)[self._th2], per_increment)
+
+    @staticmethod
+    def _stroke_path(th2: NDArray[np.float64], per_increment: int = 24) -> NDArray[np.float64]:
         delta = stroke_increments(th2)[0]
         s = np.arange(per_increment) / per_increment
         path = (th2[:-1, None] + delta[:, None] * s[None, :]).reshape(-1)
@@ -1235,8 +1354,9 @@ class KneeProblem(Problem):
           ``circuits``, ``assembly_ranges`` (rad) and ``assembly_ranges_deg``,
           ``settings`` and ``design``.
         """
-        x = self._design(x)
-        ev = self.evaluate(x[None, :])
+        xr = np.asarray(x, dtype=float).reshape(-1)
+        x = self._design(xr)
+        ev = self.evaluate(xr[None, :])
         f = float(ev.f[0])
         th2 = x[self._th2]
         m = self._motion(x, th2)
@@ -1270,7 +1390,7 @@ class KneeProblem(Problem):
         grid = TWO_PI * np.arange(360) / 360
         full = self._motion(x, grid)
         curves = self._icr_curve(full, closed=True, name="polode")
-        curves.update(self._icr_curve(self._motion(x, self.stroke_angles(x)), closed=False,
+        curves.update(self._icr_curve(self._motion(x, self._stroke_path(th2)), closed=False,
                                       name="stroke"))
         poses = {"full extension": self._pose(m, 0, float(th2[0]),
                                               "full extension: precision point 1"),
@@ -1312,7 +1432,11 @@ class KneeProblem(Problem):
         details["assembly_ranges"] = [[a, b] for a, b in ranges]
         details["assembly_ranges_deg"] = [[math.degrees(a), math.degrees(b)] for a, b in ranges]
         details["settings"] = self.settings()
-        details["design"] = self.design_dict(x)
+        details["design"] = self.design_dict(xr)
+        if self.stroke_ends == "solved":
+            # the paper's 19 variables, θ2^1, θ2^6, r6 and r7 as solved
+            details["full_design"] = {k: float(v) for k, v in
+                                      zip(self.full_variables, x, strict=True)}
         suite_metrics, suite_units, details["knee_suite"] = self._suite_report(x)
         metrics.update(suite_metrics)
         units.update(suite_units)
@@ -1340,7 +1464,7 @@ class KneeProblem(Problem):
         """The knee suite of one design: metrics, their units and the report's details."""
         from scipy.spatial import ConvexHull, QhullError
 
-        su = self.knee_suite(x[None, :], keep_joints=True)
+        su = self._suite_of(x[None, :], keep_joints=True)
         st = su.settings
         summ = {k: float(v[0]) for k, v in su.summary().items()}
 
@@ -1390,7 +1514,7 @@ class KneeProblem(Problem):
                 poses.append({"flexion_deg": float(fl[j]),
                               "joints": {k: pt(an(np.array([[z[0, j]]]), 0)[0, 0])
                                          for k, z in su.joints.items()}})
-        stroke = self.stroke_angles(x, 12)
+        stroke = self._stroke_path(x[self._th2], 12)
         ms = self._motion(x, stroke)
         rel = ms.link_angle(st.thigh_link)[0] - (
             0.0 if st.shank_link == "ground" else ms.link_angle(st.shank_link)[0])
