@@ -1240,6 +1240,20 @@ class KneeProblem(Problem):
             raise
 
     @property
+    def strata(self) -> tuple[int, ...] | None:
+        """Configuration variables an optimiser may stratify its restarts over
+        (:mod:`mechsynth.algorithms.lshade`, "Stratified restarts").
+
+        The four-bar formulation: ``x0``, the crank pivot's anterior–posterior
+        position.  Its two best basins lie in different quarters of the pivot box
+        (9.647 mm at x0 = 33 mm, held by r3 = r4; 9.536 mm, the best known, at x0 =
+        50 mm), and a population from the whole box settles in the first (10 of 10
+        seeds); with four x0 sectors every seed measured reached the second (README,
+        "Reliability").  The six-bar: none.
+        """
+        return (self.variables.index("x0"),) if self.fourbar else None
+
+    @property
     def polode_free_variables(self) -> tuple[str, ...]:
         """Variables that the polode objective (eq. 18) does not read and that can move alone.
 
