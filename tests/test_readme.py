@@ -167,10 +167,21 @@ def test_quick_start_is_two_commands():
     assert "pip install -q '.[test]' && .venv/bin/pytest" in ci
 
 
+def _named_toml_blocks() -> dict[str, str]:
+    """The README's TOML blocks whose first line names their file (``# stable.toml: …``),
+    written as that file for the commands that read it."""
+    out = {}
+    for block in _code_blocks("toml"):
+        m = re.match(r"# ([\w.-]+\.toml):", block)
+        if m:
+            out[m.group(1)] = block
+    return out
+
+
 @pytest.fixture(scope="module")
 def workdir(tmp_path_factory):
     d = tmp_path_factory.mktemp("readme")
-    for name, text in FIXTURES.items():
+    for name, text in {**FIXTURES, **_named_toml_blocks()}.items():
         (d / name).write_text(text)
     return d
 
