@@ -273,3 +273,46 @@ def test_the_pareto_set_searches_its_polode_end(tmp_path):
     # ε-dominance: copies within eps are one; a better row keeps its place
     F = np.array([[1.0, 5.0], [1.0, 5.0005], [2.0, 1.0], [np.inf, 0.0]])
     assert _eps_nondominated(F, np.array([0.01, 0.01])).tolist() == [True, False, True, False]
+
+
+def test_epsilon_levels_seed_the_set_and_none_is_lost(tmp_path):
+    """``levels``: ε-constraint runs of the polode under α bounds between the polode end
+    and the stability anchor; each feasible one is in the set or dominated by a member."""
+    from mechsynth.pareto import trace_pareto
+
+    res = trace_pareto(["polode", "stability"], problem_settings={"stroke_ends": "solved"},
+                       seed=2, max_evaluations=9000, feasibility_evaluations=4000,
+                       out_dir=tmp_path, plot=False, levels=2, level_evaluations=2000)
+    rows = res.algorithm_settings["levels"]
+    assert [r["constraint"] for r in rows] == ["alpha_min_mm"] * 2
+    assert rows[0]["level"] < rows[1]["level"]
+    S = np.array([[p.terms["polode"], p.terms["stability"]] for p in res.points])
+    for r in rows:
+        if not r["feasible"]:
+            continue
+        assert -r["terms"]["stability"] >= r["level"] - 1e-9  # the bound held
+        f = np.array([r["terms"]["polode"], r["terms"]["stability"]])
+        inside = np.any(np.all(np.isclose(S, f, rtol=1e-12, atol=0), axis=1))
+        dominated = np.any(np.all(S <= f, axis=1) & np.any(S < f, axis=1))
+        assert inside or dominated
+    # the levels' evaluations are on top of the budget, like the feasibility anchor's
+    assert res.evaluations == (res.algorithm_settings["feasibility_evaluations"] + 9000
+                               + sum(r["evaluations"] for r in rows))
+
+
+@pytest.mark.parametrize(("kwargs", "match"), [
+    ({"levels": 2, "anchors": False}, "needs the anchors"),
+    ({"levels": 2, "objectives": ["polode", "height"]}, "no term of polode, height"),
+    ({"levels": 2, "objectives": ["stability", "clearance"]}, "name polode"),
+    ({"levels": -1}, "integer >= 0"),
+    ({"levels": 1, "level_evaluations": 10}, ">= 1000"),
+])
+def test_bad_levels_are_refused(kwargs, match, tmp_path):
+    from mechsynth.errors import UserError
+    from mechsynth.pareto import trace_pareto
+
+    kw = {"objectives": ["polode", "stability"], **kwargs}
+    with pytest.raises(UserError, match=match):
+        trace_pareto(kw.pop("objectives"), problem_settings={"stroke_ends": "solved"},
+                     max_evaluations=9000, feasibility_evaluations=1000, out_dir=tmp_path,
+                     plot=False, **kw)

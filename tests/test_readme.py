@@ -129,6 +129,8 @@ def budgeted(cmd: str) -> str:
         return cmd + " --generations 3 --seeds 2"
     if words[:2] == ["mechsynth", "study"] and words[2].endswith(".toml"):
         return cmd + " --generations 3 --seeds 2"
+    if words[:3] == ["mechsynth", "front", "knee"] and "--levels" in words:
+        return cmd + " --max-evals 14000 --level-evals 1000"  # the least budgets
     if words[:3] == ["mechsynth", "front", "knee"] and "--objectives" in words:
         return cmd + " --max-evals 14000"  # the term anchors' least budget
     if words[:3] == ["mechsynth", "front", "knee"]:

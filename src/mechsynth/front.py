@@ -956,6 +956,12 @@ class _Display:
 @click.option("--formulation", type=click.Choice(["default", "paper", "fourbar"]),
               help="With --objectives: the knee formulation (fourbar: the plain four-bar "
                    "knee).")
+@click.option("--levels", type=click.IntRange(min=0), default=0, show_default=True,
+              help="With --objectives: epsilon-constraint levels between the polode end and "
+                   "the first bounded term's anchor (one lshade run of the polode each, "
+                   "40,000 evaluations on top of --max-evals), to fill the front's middle.")
+@click.option("--level-evals", type=click.IntRange(min=1000), default=40_000,
+              show_default=True, help="With --levels: the evaluations of each level.")
 @click.option("--stroke-ends", type=click.Choice(["variables", "solved"]),
               help="With --objectives: the six-bar knee's eqs. 9-14 as constraints on its "
                    "19 variables, or solved per design (17 variables)  [default: solved for "
@@ -969,7 +975,8 @@ def front_command(problem_name: str, minimum: float | None, maximum: float | Non
                   max_time: float | None, pivot_ratio: float, out: str, resume: bool,
                   no_warm_start: bool, quiet: bool, objectives: str | None, seed: int,
                   pop_size: int | None, no_anchors: bool, formulation: str | None,
-                  stroke_ends: str | None, problem_file: str | None) -> None:
+                  levels: int, level_evals: int, stroke_ends: str | None,
+                  problem_file: str | None) -> None:
     """Trade-off between ICR error and size envelope: optimise PROBLEM (knee) at each L.
 
     \b
@@ -993,10 +1000,12 @@ def front_command(problem_name: str, minimum: float | None, maximum: float | Non
                               for o in size_only)
             raise UserError(f"{names}: option(s) of the size front, not of --objectives")
         _pareto_command(problem_name, objectives, seed, max_evals, pop_size, no_anchors,
-                        formulation, problem_file, out, quiet, stroke_ends)
+                        formulation, problem_file, out, quiet, stroke_ends, levels,
+                        level_evals)
         return
     mo_only = [f"--{n.replace('_', '-')}" for n in ("seed", "pop_size", "no_anchors",
                                                     "formulation", "stroke_ends",
+                                                    "levels", "level_evals",
                                                     "problem_file")
                if ctx.get_parameter_source(n) == click.core.ParameterSource.COMMANDLINE]
     if mo_only:
@@ -1048,7 +1057,8 @@ def front_command(problem_name: str, minimum: float | None, maximum: float | Non
 def _pareto_command(problem_name: str, objectives: str, seed: int, max_evals: int | None,
                     pop_size: int | None, no_anchors: bool, formulation: str | None,
                     problem_file: str | None, out: str, quiet: bool,
-                    stroke_ends: str | None = None) -> None:
+                    stroke_ends: str | None = None, levels: int = 0,
+                    level_evals: int = 40_000) -> None:
     """``front PROBLEM --objectives ...``: the Pareto set (:mod:`mechsynth.pareto`)."""
     from .pareto import DEFAULT_PARETO_EVALUATIONS, PARETO_PROBLEMS, trace_pareto
     from .report.tables import make_console
@@ -1083,6 +1093,9 @@ def _pareto_command(problem_name: str, objectives: str, seed: int, max_evals: in
             return
         if e["event"] == "anchor":
             console.print(f"anchor {e['index'] + 1}/{e['of']}: {e['term']} alone")
+        elif e["event"] == "level":
+            console.print(f"level {e['index'] + 1}/{e['of']}: the polode with "
+                          f"{e['key']} = {e['level']:.4g}")
         elif e["event"] == "polode_end":
             console.print(f"the polode end: {', '.join(e['variables'])} around the "
                           "feasibility anchor (gde3)")
@@ -1094,7 +1107,8 @@ def _pareto_command(problem_name: str, objectives: str, seed: int, max_evals: in
 
     result = trace_pareto(objectives, problem=problem_name, problem_settings=settings,
                           seed=seed, max_evaluations=budget, pop_size=pop_size,
-                          anchors=not no_anchors, out_dir=out, progress=progress)
+                          anchors=not no_anchors, out_dir=out, progress=progress,
+                          levels=levels, level_evaluations=level_evals)
     if result.note:
         console.print(f"note: {result.note}")
     if quiet:

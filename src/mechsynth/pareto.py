@@ -39,10 +39,20 @@ constraint:
    beats by more than 1e-3 of the anchors' spread in every term (additive
    ε-dominance, Laumanns et al. 2002) go on as seeds; without that, near-copies
    with α in metres filled half the front (measured);
-4. the multi-objective search (:class:`~mechsynth.algorithms.gde3.GDE3`, Deb's
+4. with ``levels = N`` (default 0), N *ε-constraint levels* (Haimes et al.
+   1971): lshade runs of the polode under a bound on the first objective term
+   that a suite constraint can bound (``TERM_CONSTRAINTS``; stability: α ≥
+   level), the levels evenly between the polode end's value and that term's
+   anchor, each seeded with the previous level's design, the polode end and the
+   anchor, ``level_evaluations`` each on top of ``max_evaluations``;
+5. the multi-objective search (:class:`~mechsynth.algorithms.gde3.GDE3`, Deb's
    rule, so that a seeded feasible design is never replaced by an infeasible
-   one) from a population holding every anchor and the polode end's designs,
-   on the rest of the budget.
+   one) from a population holding every anchor, the polode end's designs and
+   the levels', on the rest of the budget.
+
+The set reported is the non-dominated designs among GDE3's last population and
+every feasible seed: the population is truncated by crowding, which had dropped
+seeds that nothing dominated (an ε level, measured).
 
 The anchors' results are recorded (``anchors`` in ``pareto.json``, the polode
 end in its ``algorithm_settings``); their designs compete like any other, so a
@@ -87,6 +97,7 @@ __all__ = [
     "DEFAULT_ANCHOR_SHARE",
     "DEFAULT_END_SHARE",
     "DEFAULT_FEASIBILITY_EVALUATIONS",
+    "DEFAULT_LEVEL_EVALUATIONS",
     "DEFAULT_PARETO_EVALUATIONS",
     "PARETO_PROBLEMS",
     "ParetoPoint",
@@ -105,6 +116,8 @@ DEFAULT_FEASIBILITY_EVALUATIONS = 150_000
 #: share of the search budget for the polode end (the variables the polode does not
 #: read, around the feasibility anchor), where the problem declares such variables.
 DEFAULT_END_SHARE = 0.25
+#: budget of each ε-constraint level (``levels``), not counted in ``max_evaluations``.
+DEFAULT_LEVEL_EVALUATIONS = 40_000
 SCHEMA = "mechsynth-pareto/1"
 
 
@@ -227,6 +240,8 @@ def trace_pareto(
     out_dir: str | os.PathLike[str] = "out",
     progress: Callable[[dict[str, Any]], None] | None = None,
     plot: bool = True,
+    levels: int = 0,
+    level_evaluations: int = DEFAULT_LEVEL_EVALUATIONS,
 ) -> ParetoResult:
     """Search the knee for its Pareto set in ``objectives`` and write it.
 
@@ -265,6 +280,15 @@ def trace_pareto(
         ``{"event": "gen", **algorithm progress}``, ``{"event": "search"}``.
     plot : bool
         Write ``pareto.png``.
+    levels : int
+        ε-constraint levels (Haimes et al. 1971) between the polode end and the
+        anchor of the first other term that a suite constraint can bound
+        (``TERM_CONSTRAINTS``: stability → ``alpha_min_mm``, …): one lshade run
+        each on the polode under that term's bound, seeded with the previous
+        level's design, the polode end and the term's anchor; their designs seed
+        the search.  0 (default) for none; needs ``anchors``.
+    level_evaluations : int
+        Budget of each level (not counted in ``max_evaluations``).
 
     Returns
     -------
@@ -278,7 +302,7 @@ def trace_pareto(
     import numpy as np
 
     from .algorithms.base import Termination
-    from .algorithms.gde3 import GDE3
+    from .algorithms.gde3 import GDE3, nondominated_rank
     from .algorithms.lshade import LShade
     from .outputs import prepare_output_dir
     from .presets import KNEE_LSHADE
@@ -289,6 +313,7 @@ def trace_pareto(
         raise UserError(f"a Pareto front over objective terms can be traced for problem(s) "
                         f"{', '.join(PARETO_PROBLEMS)} only, not {problem!r}")
     obj = _check_objectives(objectives)
+    level_term = _level_term(obj, levels, anchors, level_evaluations)
     budget = DEFAULT_PARETO_EVALUATIONS if max_evaluations is None else max_evaluations
     if isinstance(budget, bool) or not isinstance(budget, int | np.integer) or budget < 1:
         raise UserError(f"--max-evals: need a positive integer, got {max_evaluations!r}")
@@ -393,12 +418,30 @@ def trace_pareto(
         end_info = {"variables": [prob.variables[i] for i in free],
                     "evaluations": int(res_end.nfev), "designs": int(res_end.X.shape[0]),
                     "kept": int(keep.sum())}
+    level_rows: list[dict[str, Any]] = []
+    if level_term is not None:
+        x0, level_rows = _levels(prob, problem, psettings, obj, level_term, int(levels),
+                                 int(level_evaluations), x0, F_a, anchor_rows, view, root,
+                                 emit)
+        used += sum(r["evaluations"] for r in level_rows)
     emit({"event": "search"})
     res = mo.minimize(view, Termination(max_evaluations=left), seed=ss_search,
                       callback=lambda info: emit({"event": "gen", **info}) and None, x0=x0)
-    feasible = bool(res.evaluation.feasible.all()) and res.X.shape[0] > 0
-    order = np.lexsort(tuple(res.F[:, k] for k in reversed(range(len(obj)))))
-    X, F = res.X[order], res.F[order]
+    X, F = res.X, res.F
+    if x0 is not None:
+        # the search's population is truncated by crowding, which can drop a seed that
+        # nothing dominates (an ε level, measured): the set is the non-dominated designs
+        # among the final population and every feasible seed
+        Fs, evs = view.evaluate_objectives(x0)  # designs already counted when found
+        ok = evs.feasible & np.isfinite(Fs).all(axis=1)
+        if ok.any() and res.evaluation.feasible.all():
+            XA = np.vstack([X, x0[ok]])
+            FA = np.vstack([F, Fs[ok]])
+            first = nondominated_rank(FA) == 0
+            X, F = XA[first], FA[first]
+    feasible = bool(res.evaluation.feasible.all()) and X.shape[0] > 0
+    order = np.lexsort(tuple(F[:, k] for k in reversed(range(len(obj)))))
+    X, F = X[order], F[order]
     # drop exact duplicates (the same design twice in the archive)
     keep = np.ones(X.shape[0], dtype=bool)
     _, first = np.unique(X, axis=0, return_index=True)
@@ -421,7 +464,8 @@ def trace_pareto(
                             "anchor_share": float(anchor_share) if anchors else 0.0,
                             "feasibility_evaluations": cheap,
                             "max_evaluations": int(budget),
-                            **({"polode_end": end_info} if end_info is not None else {})},
+                            **({"polode_end": end_info} if end_info is not None else {}),
+                            **({"levels": level_rows} if level_rows else {})},
         problem_settings=jsonable(prob.settings()), anchors=anchor_rows,
         evaluations=cheap + used + int(res.nfev), generations=int(res.nit),
         wall_time=time.perf_counter() - t0, feasible=feasible, message=res.message,
@@ -429,6 +473,81 @@ def trace_pareto(
     )
     _write(result, prob, X, mo, ss_search, res, pdir, plot)
     return result
+
+
+def _level_term(obj: Sequence[str], levels: Any, anchors: bool,
+                level_evaluations: Any) -> str | None:
+    """The term the ε levels bound (the first objective a suite constraint bounds), or
+    None without levels; a clear error where levels cannot be traced."""
+    from .problems.knee_suite import TERM_CONSTRAINTS
+
+    if isinstance(levels, bool) or not isinstance(levels, int) or levels < 0:
+        raise UserError(f"--levels: need an integer >= 0, got {levels!r}")
+    if levels == 0:
+        return None
+    if isinstance(level_evaluations, bool) or not isinstance(level_evaluations, int) or (
+            level_evaluations < 1_000):
+        raise UserError(f"level evaluations: need an integer >= 1000, got {level_evaluations!r}")
+    if not anchors:
+        raise UserError("--levels needs the anchors (they give its ends); drop --no-anchors")
+    if "polode" not in obj:
+        raise UserError("--levels bounds a term while minimising the polode: name polode "
+                        "among --objectives")
+    bounded = [t for t in obj if t in TERM_CONSTRAINTS]
+    if not bounded:
+        raise UserError(f"--levels: no term of {', '.join(obj)} can be bounded by a suite "
+                        f"constraint (those that can: {', '.join(TERM_CONSTRAINTS)})")
+    return bounded[0]
+
+
+def _levels(prob: Any, problem: str, psettings: Mapping[str, Any], obj: Sequence[str],
+            term: str, n: int, budget: int, x0: Any, F_a: Any,
+            anchor_rows: list[dict[str, Any]], view: TermsView, root: Any,
+            emit: Callable[[dict[str, Any]], None]) -> tuple[Any, list[dict[str, Any]]]:
+    """The ε-constraint levels of :func:`trace_pareto` (``levels``): their designs join
+    the search's seeds ``x0``; one record per level."""
+    import numpy as np
+
+    from .algorithms.lshade import LShade
+    from .presets import KNEE_LSHADE
+    from .problems import get_problem
+    from .problems.knee_suite import TERM_CONSTRAINTS
+
+    k = list(obj).index(term)
+    p = list(obj).index("polode")
+    F0, ev0 = view.evaluate_objectives(x0)
+    # the polode end: the seeds at the least polode; the level starts at their best term
+    best = F0[ev0.feasible, p].min() if ev0.feasible.any() else math.inf
+    at_end = ev0.feasible & (F0[:, p] <= best * (1.0 + 1e-9))
+    vals = np.array([prob.term_value(term, v) for v in F0[at_end, k]])
+    fin = np.isfinite(vals)
+    start = float(vals[fin].max()) if fin.any() else math.nan
+    end = float(prob.term_value(term, F_a[1 + [t for t in obj if t != "polode"].index(term), k]))
+    rows: list[dict[str, Any]] = []
+    if not (math.isfinite(start) and math.isfinite(end) and end > start):
+        return x0, rows
+    key = TERM_CONSTRAINTS[term]
+    cons = dict(psettings.get("suite_constraints") or {})
+    seeds = np.array(x0)
+    prev = None
+    streams = root.spawn(n)
+    for i in range(n):
+        level = start + (end - start) * (i + 1) / (n + 1)
+        emit({"event": "level", "term": term, "key": key, "level": level, "index": i, "of": n})
+        lp = get_problem(problem, **{**psettings, "suite_constraints": {**cons, key: level}})
+        init = seeds if prev is None else np.vstack([prev[None, :], seeds])
+        alg = LShade(max_evaluations=budget, **KNEE_LSHADE)
+        res = alg.minimize(lp, seed=streams[i], x0=init,
+                           callback=lambda info: emit({"event": "gen", **info}) and None)
+        if res.feasible:
+            prev = res.x
+            x0 = np.vstack([x0, res.x[None, :]])
+        F, _ = view.evaluate_objectives(res.x[None, :])
+        rows.append({"term": term, "constraint": key, "level": float(level),
+                     "evaluations": int(res.nfev), "feasible": bool(res.feasible),
+                     "terms": dict(zip(obj, (float(v) for v in F[0]), strict=True)),
+                     "design": prob.design_dict(res.x), "message": res.message})
+    return x0, rows
 
 
 def _eps_nondominated(F: Any, eps: Any) -> Any:

@@ -136,6 +136,7 @@ __all__ = [
     "OBJECTIVE_TERMS",
     "SHANK_RATIO",
     "SUITE_CONSTRAINTS",
+    "TERM_CONSTRAINTS",
     "TERM_DISPLAY",
     "THIGH_RATIO",
     "Envelope",
@@ -211,6 +212,18 @@ SUITE_CONSTRAINTS: dict[str, str] = {
     "clearance_gain_min_mm": "shortening gain at the swing flexion >= this (mm)",
     "toe_clearance_min_mm": "minimum toe clearance in swing >= this (mm); needs suite.gait",
     "envelope": "true: every joint inside suite.envelope over the flexion",
+}
+
+
+#: the suite constraint that bounds each objective term from below (in the value a
+#: designer reads, ``TERM_DISPLAY``: a term's shown value >= the setting); ``polode`` and
+#: ``height`` have none.
+TERM_CONSTRAINTS: dict[str, str] = {
+    "stability": "alpha_min_mm",
+    "zone": "zone_margin_min_mm",
+    "flexion": "flexion_min_deg",
+    "clearance": "clearance_gain_min_mm",
+    "toe_clearance": "toe_clearance_min_mm",
 }
 
 
