@@ -3,9 +3,11 @@
 Run by hand:  python benchmarks/bench_problems.py [--runs]
 
 Prints designs/s for the full evaluation (objective + every constraint) of the
-knee (seed 000) and biped (seed 002) problems at batch 20 and 1000 (the biped
-also with its crank angles solved per point, ``cranks="solved"``: a sampled
-crank turn per design, batch 20 and 300, a population's size), and with
+knee (seed 000) and biped (seed 002) problems at batch 1, 20 and 1000 (the knee
+also with its stroke ends solved, ``stroke_ends="solved"``, the default run's
+problem; the biped also with its crank angles solved per point,
+``cranks="solved"``: a sampled crank turn per design, batch 20 and 300, a
+population's size), and with
 ``--runs`` the wall time of one seed-000 GA run (population 1000, 1000
 generations, Table 2 bits) and one seed-002 DE run (NP 20, G 500).  The
 machine is noisy: the best of several repeats is shown, with the load average.
@@ -13,7 +15,8 @@ machine is noisy: the best of several repeats is shown, with the load average.
 Each figure is measured under both kinematics backends in the same run
 (``--backend both``, the default where numba is installed:
 ``mechsynth.kinematics.jit``; they give the same results to the bit), with the
-ratio numba / numpy.  Run by hand:  python benchmarks/bench_problems.py [--runs]
+ratio numba / numpy (on the knee the numba figure is the compiled population pass,
+``mechsynth.problems.knee_kernel``).  Run by hand:  python benchmarks/bench_problems.py [--runs]
 [--backend numpy|numba|both]
 """
 
@@ -71,9 +74,14 @@ def main() -> None:
         print(f"{label:<44} {cells}{ratio}", flush=True)
 
     for name in ("knee", "biped"):
-        for batch in (20, 1000):
+        for batch in (1, 20, 1000):
             line(f"{name} full evaluation, batch {batch} [designs/s]",
-                 lambda name=name, batch=batch: throughput(name, batch))
+                 lambda name=name, batch=batch: throughput(name, batch,
+                                                           repeat=200 if batch == 1 else 20))
+    for batch in (1, 20, 1000):
+        line(f"knee, stroke ends solved, batch {batch} [designs/s]",
+             lambda batch=batch: throughput("knee", batch, repeat=200 if batch == 1 else 20,
+                                            stroke_ends="solved"))
     for batch in (20, 300):
         line(f"biped, crank angles solved, batch {batch} [designs/s]",
              lambda batch=batch: throughput("biped", batch, repeat=5, cranks="solved"))

@@ -233,7 +233,7 @@ def test_auto_places_with_numpy_first_then_compiled(monkeypatch) -> None:
     X = np.tile(prog.default_design(), (50, 1))
     q = np.linspace(0, 6, 10)
     jit.set_backend("auto")
-    monkeypatch.setattr(jit, "_placed", 0)
+    monkeypatch.setattr(jit, "_placed", {})
     monkeypatch.setattr(jit, "AUTO_AFTER", 50 * 10 * 3 * 2)  # two calls' worth
     calls = []
     real = jit.place

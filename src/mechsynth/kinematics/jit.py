@@ -27,7 +27,10 @@ result, and the default (``auto``) picks by cost: numba's import and the load
 of its cached code cost about 0.6 s per process (the first compilation on a
 machine about 2 s), more than a short run's whole kinematics, so a process
 places with numpy until it has placed :data:`AUTO_AFTER` joint positions, then
-with the compiled loop.  ``MECHSYNTH_BACKEND=numba`` or ``numpy`` (or
+with the compiled loop, counted per compiled kernel (:func:`use_compiled`: the
+knee's fused pass, :mod:`~mechsynth.problems.knee_kernel`, has its own count, so
+a knee run never loads the placement loop for its few report calls).
+``MECHSYNTH_BACKEND=numba`` or ``numpy`` (or
 :func:`set_backend`) forces one; without numba installed it is always numpy.
 
 Threads: one by default.  With ``MECHSYNTH_THREADS=N`` (N > 1) blocks are split
@@ -59,9 +62,11 @@ import numpy as np
 __all__ = ["AUTO_AFTER", "CHUNK", "PARALLEL_MIN", "available", "backend", "compiled",
            "parallel_ok", "place", "set_backend", "summary", "threads", "use_compiled"]
 
-#: Joint positions (designs × positions × moving placements) a process places with
-#: numpy before ``auto`` turns to the compiled loop (about 0.5–1 s of numpy work).
-AUTO_AFTER = 30_000_000
+#: Joint positions (designs × positions × moving placements) a kernel's calls place
+#: with numpy before ``auto`` turns to its compiled code: about 0.5 s of numpy work
+#: (25 ns a position), what loading numba and a kernel's cached code costs, the
+#: rent-or-buy rule (a run never pays more than twice the better of the two).
+AUTO_AFTER = 20_000_000
 #: Smallest call (positions × designs) split over threads.
 PARALLEL_MIN = 1280
 #: Designs per block of work (a block: one position, up to CHUNK designs).
@@ -77,7 +82,7 @@ WIDTH = 9
 
 _MODES = ("auto", "numba", "numpy")
 _mode: str | None = None
-_placed = 0  # joint positions placed with numpy in this process (auto mode)
+_placed: dict[str, int] = {}  # per kernel: positions placed with numpy (auto mode)
 _threads: int | None = None
 _kernels: tuple[Any, Any] | None = None
 _compiled: dict[Any, tuple[Any, Any]] = {}
@@ -135,18 +140,25 @@ def set_backend(name: str | None) -> str:
     return prev
 
 
-def use_compiled(work: int) -> bool:
-    """Whether a bound design set about to place ``work`` joint positions per call
-    uses the compiled loop; counts the work it leaves to numpy."""
-    global _placed
+def use_compiled(work: int, kernel: str = "place") -> bool:
+    """Whether a call about to place ``work`` joint positions uses the compiled code of
+    ``kernel``; counts the work it leaves to numpy.
+
+    ``auto`` counts per kernel (the program's placement loop ``"place"``, a
+    problem's own fused pass, the ordered-input assignment): loading a kernel's
+    cached code costs a fixed 0.1–0.4 s, paid only by a kernel that has done
+    :data:`AUTO_AFTER` worth of numpy work in this process, so that a run whose
+    hot path is one kernel never loads the others for a few calls.
+    """
     mode = _mode if _mode is not None else backend()
     if mode == "numba":
         return True
     if mode == "numpy":
         return False
-    if _placed >= AUTO_AFTER:
+    done = _placed.get(kernel, 0)
+    if done >= AUTO_AFTER:
         return True
-    _placed += work
+    _placed[kernel] = done + work
     return False
 
 
@@ -187,7 +199,7 @@ def summary() -> str:
     mode = backend()
     if mode == "numpy":
         return "numpy"
-    if _kernels is None:
+    if not _compiled:
         return f"{mode}: numpy"
     import numba
 

@@ -530,7 +530,7 @@ class OrderedInputs:
 def _use_compiled(work: int) -> bool:
     from .jit import use_compiled
 
-    return use_compiled(work)
+    return use_compiled(work, "ordered")
 
 
 def _ordered_dp(E: FloatArray) -> FloatArray:

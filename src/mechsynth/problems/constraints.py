@@ -113,6 +113,11 @@ class ConstraintSet:
                 seen.add(c.name)
                 cols.append(c)
         self.columns: tuple[Constraint, ...] = tuple(cols)
+        #: (declaration, first column, width) in column order
+        self._plan: tuple[tuple[Declared, int, int], ...] = tuple(
+            (d, j, d.width) for d, j in zip(
+                self.declared, np.cumsum([0] + [d.width for d in self.declared]).tolist(),
+                strict=False))
 
     def __len__(self) -> int:
         return len(self.columns)
@@ -126,15 +131,18 @@ class ConstraintSet:
             If a declaration's function returns the wrong number of columns (a
             programming error, named).
         """
-        if not self.declared:
-            return np.empty((n, 0))
-        parts = []
-        for d in self.declared:
-            v = np.asarray(d.compute(ctx), dtype=float)
-            if v.ndim == 1:
-                v = v[:, None]
-            if v.shape != (n, d.width):
-                raise ValueError(f"constraint {d.name!r} computed shape {v.shape}, declared "
-                                 f"({n}, {d.width})")
-            parts.append(v)
-        return np.concatenate(parts, axis=1) if len(parts) > 1 else parts[0]
+        out = np.empty((n, len(self.columns)))
+        for d, j, w in self._plan:
+            v = d.compute(ctx)
+            shape = getattr(v, "shape", None)
+            if shape is None:
+                v = np.asarray(v, dtype=float)
+                shape = v.shape
+            if w == 1 and shape == (n,):
+                out[:, j] = v
+            elif shape == (n, w):
+                out[:, j:j + w] = v
+            else:
+                raise ValueError(f"constraint {d.name!r} computed shape {shape}, declared "
+                                 f"({n}, {w})")
+        return out

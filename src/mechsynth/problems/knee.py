@@ -161,6 +161,7 @@ from ..kinematics.fourbar import transmission_angle
 from ..kinematics.library import load_linkage
 from ..kinematics.linkage import Link, Linkage
 from ..kinematics.loops import triangle_margin, wrap_angle
+from . import knee_kernel
 from .base import DesignError, Problem, finite_setting
 from .constraints import ConstraintSet, Declared
 from .knee_data import TABLE1_TARGETS, TABLE4_DESIGN, TABLE4_NOTES, TABLE4_PRINTED, TABLE5_POINTS
@@ -461,28 +462,39 @@ class _Population:
         self.r1, self.r2, self.r3, self.r4 = r1, r2, r3, r4 = Xt[:4]
         th2 = Xt[p._th2]  # (6, n)
         q = th2
-        if p.ordered_stroke or p.upper_along_stroke:
+        k = N_POINTS
+        t = p.targets
+        got = knee_kernel.run(
+            Xt, p._ncols, stroke=2 if p.upper_along_stroke else 1 if p.ordered_stroke else 0,
+            frac=p._stroke_frac, backstep=STROKE_BACKSTEP, sigma=p.sigma, tau=p.tau,
+            fourbar=p.fourbar, tx=p._tx, ty=p._ty, fcos=p._fcos, fsin=p._fsin,
+            flex_tol=p.flexion_tol, inactive=p.inactive_joints, inactive_tol=p.inactive_tol)
+        if got is not None and "stroke" in got:
+            self.stroke = got["stroke"]
+        elif got is None and (p.ordered_stroke or p.upper_along_stroke):
             #: :func:`stroke_increments` of θ2^1 … θ2^6: delta, direction, backward, sweep
             self.stroke = stroke_increments(th2, axis=0)
-        if p.upper_along_stroke:
+        if got is None and p.upper_along_stroke:
             inside = th2[:-1, None, :] + self.stroke[0][:, None, :] * p._stroke_frac[:, None]
             q = np.concatenate([th2, inside.reshape(-1, n)])  # (6 + 5·K, n)
-        m = p.program(X[:, : p._ncols], q.T)
-        bx, by = m.x["B"].T, m.y["B"].T  # (positions, n) views of the program's arrays
-        cx, cy = m.x["C"].T, m.y["C"].T
-        #: the program's radicand of C (eqs. 7–8), (positions, n)
-        self.rad_c = m.radicand["C"].T
-        k = N_POINTS
-        px, py, _ = line_icr(Xt[p._ncols - 3], Xt[p._ncols - 2], bx[:k], by[:k], cx[:k],
-                             cy[:k], m.x["D"][:, 0], m.y["D"][:, 0])
-        t = p.targets
-        px -= t.real[:, None]
-        py -= t.imag[:, None]
-        px *= px
-        py *= py
-        px += py
-        #: eq. 18 summed over the six points: Σ_i |ICR^i − P_d^i|² (mm²)
-        self.f = px.sum(axis=0)
+        if got is None:
+            m = p.program(X[:, : p._ncols], q.T)
+            bx, by = m.x["B"].T, m.y["B"].T  # (positions, n) views of the program's arrays
+            cx, cy = m.x["C"].T, m.y["C"].T
+            #: the program's radicand of C (eqs. 7–8), (positions, n)
+            self.rad_c = m.radicand["C"].T
+            px, py, _ = line_icr(Xt[p._ncols - 3], Xt[p._ncols - 2], bx[:k], by[:k], cx[:k],
+                                 cy[:k], m.x["D"][:, 0], m.y["D"][:, 0])
+            px -= t.real[:, None]
+            py -= t.imag[:, None]
+            px *= px
+            py *= py
+            px += py
+            #: eq. 18 summed over the six points: Σ_i |ICR^i − P_d^i|² (mm²)
+            self.f = px.sum(axis=0)
+        else:  # the same arrays, bit for bit, from one compiled pass (knee_kernel)
+            self.rad_c = got["rad_c"]
+            self.f = got["f"]
         #: eqs. 7–8: −radicand of the lower loop at the six points, (6, n)
         self.lower_at_points = -self.rad_c[:k]
         if p.transmission != "off":
@@ -494,6 +506,13 @@ class _Population:
         if p.fourbar:
             return
         self.r5, self.r6, self.r7, self.r8, self.r9, self.r10 = Xt[4:10]
+        if got is not None:
+            self.rad_g = got["rad_g"]
+            self.upper_at_points = -self.rad_g[:k]
+            self.flexion = got["flexion"]
+            if p.inactive_joints != "off":
+                self.inactive = got["inactive"]
+            return
         ex, ey = m.x["E"].T, m.y["E"].T
         gx, gy = m.x["G"].T, m.y["G"].T
         #: the program's radicand of G (the upper loop, section 3.3.2), (positions, n)
@@ -797,6 +816,11 @@ class KneeProblem(Problem):
         rot = np.exp(-1j * np.radians(np.array(self.flexion_deg)))
         self._flex_cos = rot.real[:, None]
         self._flex_sin = rot.imag[:, None]
+        # the same, and the targets, as the compiled pass reads them (knee_kernel)
+        self._fcos = np.ascontiguousarray(rot.real)
+        self._fsin = np.ascontiguousarray(rot.imag)
+        self._tx = np.ascontiguousarray(self.targets.real)
+        self._ty = np.ascontiguousarray(self.targets.imag)
         # k/(K + 1), k = 1 … K: where the samples lie inside each increment of the stroke
         self._stroke_frac = np.arange(1, self.stroke_samples + 1) / (self.stroke_samples + 1)
         # the precision points, and K angles inside each of the five increments

@@ -114,6 +114,14 @@ def solve_stroke_ends(
         θ2 in [0, 2π).  Where a step has no answer, the fallbacks of the module
         docstring.
     """
+    phi = np.radians(np.asarray(flexion_deg, dtype=float))
+    ux, uy = np.cos(phi), np.sin(phi)
+    from . import knee_kernel
+
+    got = knee_kernel.solve_ends(cols, seeds, program.variable("sigma").value, ux, uy,
+                                 length_bounds)
+    if got is not None:  # the same values, bit for bit, from one compiled pass
+        return got
     n = cols.shape[0]
     rows = np.arange(n)
     with np.errstate(**_QUIET):
@@ -139,8 +147,6 @@ def solve_stroke_ends(
         t = cand[rows[:, None], K]
         dx = (m.x["E"] - m.x["F"])[rows[:, None], K]
         dy = (m.y["E"] - m.y["F"])[rows[:, None], K]
-        phi = np.radians(np.asarray(flexion_deg, dtype=float))
-        ux, uy = np.cos(phi), np.sin(phi)
         dd = dx * dx + dy * dy
         proj = ux * dx + uy * dy
         r6 = (dd[:, 1] - dd[:, 0]) / (2.0 * (proj[:, 0] - proj[:, 1]))
