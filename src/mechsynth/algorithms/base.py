@@ -149,7 +149,9 @@ class Tracker:
     def record(self, ev: Evaluation, improved: bool | None = None, **extra: float) -> None:
         """Record one generation of the population ``ev`` and run the callback."""
         feas = ev.feasible
-        fbest = float(ev.f[feas].min()) if feas.any() else np.inf
+        n = ev.n
+        n_feas = int(np.count_nonzero(feas))
+        fbest = float(ev.f[feas].min()) if n_feas else np.inf
         if improved is None:
             improved = fbest < self.best_feasible
         self.best_feasible = min(self.best_feasible, fbest)
@@ -158,8 +160,9 @@ class Tracker:
             "gen": self.gen,
             "nfev": self.nfev,
             "best_f": float(self.best_feasible if np.isfinite(self.best_feasible) else np.nan),
-            "feasible_frac": float(feas.mean()) if ev.n else 0.0,
-            "imaginary_frac": float(ev.is_imaginary.mean()) if ev.n else 0.0,
+            # the means of the flags, as counts over n (the same doubles)
+            "feasible_frac": n_feas / n if n else 0.0,
+            "imaginary_frac": int(np.count_nonzero(ev.is_imaginary)) / n if n else 0.0,
             **{k: float(v) for k, v in extra.items()},
         }
         self.history.append(rec)

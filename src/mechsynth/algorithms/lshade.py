@@ -282,7 +282,10 @@ def _strata(problem: OptProblem, dim: int) -> tuple[int, ...]:
 def _wrap_diff(D: NDArray[np.float64], per: NDArray[np.bool_], period: NDArray) -> None:
     """In place: periodic columns of a difference ``D`` to the shortest signed arc."""
     Dp = D[:, per]
-    Dp -= period * np.round(Dp / period)
+    turns = Dp / period
+    np.rint(turns, out=turns)  # np.round's own kernel (half to even), without its wrapper
+    turns *= period
+    Dp -= turns
     D[:, per] = Dp
 
 
