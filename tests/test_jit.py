@@ -234,6 +234,7 @@ def test_auto_places_with_numpy_first_then_compiled(monkeypatch) -> None:
     q = np.linspace(0, 6, 10)
     jit.set_backend("auto")
     monkeypatch.setattr(jit, "_placed", {})
+    monkeypatch.setattr(jit, "_compiled", {})  # numba not started in this process yet
     monkeypatch.setattr(jit, "AUTO_AFTER", 50 * 10 * 3 * 2)  # two calls' worth
     calls = []
     real = jit.place
@@ -242,6 +243,12 @@ def test_auto_places_with_numpy_first_then_compiled(monkeypatch) -> None:
     for _ in range(4):
         b(q)
     assert len(calls) == 2  # calls 3 and 4
+    # once a kernel runs compiled, another kernel turns after a fiftieth of the work
+    jit.compiled(jit.np_positive)
+    monkeypatch.setattr(jit, "AUTO_AFTER", 50 * 50 * 10 * 3 * 2)
+    assert not jit.use_compiled(50 * 10 * 3 * 2, "other")
+    assert jit.use_compiled(50 * 10 * 3 * 2, "other")
+    assert not jit.use_compiled(1, "one more")
 
 
 def test_backend_selection_and_messages(monkeypatch) -> None:

@@ -295,7 +295,7 @@ class Ring:
 
 
 def test_wrap_diff_takes_the_short_arc() -> None:
-    from mechsynth.algorithms.lshade import _wrap_diff
+    from mechsynth.algorithms.lshade_step import _wrap_diff
 
     D = np.array([[6.0, 6.0, -6.0], [3.0, 0.5, -3.5]])
     per = np.array([True, False, True])

@@ -165,6 +165,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..evaluation import Evaluation
 from .base import Algorithm, Callback, OptimizeResult, OptProblem, Termination, Tracker
+from .lshade_step import trials
 from .polish import POLISH_METHODS, PolishResult, polish
 from .selection import RULES, EpsilonRule, Rule, get_rule
 
@@ -277,16 +278,6 @@ def _strata(problem: OptProblem, dim: int) -> tuple[int, ...]:
         raise ValueError(f"lshade: problem.strata must be distinct indices in [0, {dim}), "
                          f"got {st!r}")
     return out
-
-
-def _wrap_diff(D: NDArray[np.float64], per: NDArray[np.bool_], period: NDArray) -> None:
-    """In place: periodic columns of a difference ``D`` to the shortest signed arc."""
-    Dp = D[:, per]
-    turns = Dp / period
-    np.rint(turns, out=turns)  # np.round's own kernel (half to even), without its wrapper
-    turns *= period
-    Dp -= turns
-    D[:, per] = Dp
 
 
 def _beats(rule: Rule, a: Evaluation, b: Evaluation) -> bool:
@@ -1011,7 +1002,6 @@ class LShade(Algorithm):
                 info.reason = "restart"
                 break
             n = X.shape[0]
-            n_arc = archive.shape[0]
             # one uniform block per generation: crossover (dim columns), then the
             # memory slot, pbest pick, r1, r2, forced gene and the Cauchy variate of F
             R = rng.random((n, dim + 6))
@@ -1027,63 +1017,15 @@ class LShade(Algorithm):
                 F[bad] = mf[bad] + 0.1 * rng.standard_cauchy(bad.size)
                 bad = bad[F[bad] <= 0]
             np.minimum(F, 1.0, out=F)
-            if jso:
-                if t < 0.25:
-                    np.maximum(cr, 0.7, out=cr)
-                elif t < 0.5:
-                    np.maximum(cr, 0.6, out=cr)
-                if t < 0.6:
-                    np.minimum(F, 0.7, out=F)
-                fw = F * (0.7 if t < 0.2 else 0.8 if t < 0.4 else 1.2)
-                p_now = self.p_best * (1.0 - 0.5 * t)
-            else:
-                fw = F
-                p_now = self.p_best
-            # ---- current-to-pbest/1 with archive, binomial crossover
+            p_now = self.p_best * (1.0 - 0.5 * t) if jso else self.p_best
+            # ---- current-to-pbest/1 with archive, binomial crossover, periodic
+            # wrap and bound repair (lshade_step: jSO's clamps of F and cr in place)
             order = rule.order(ev)
             n_pb = min(max(2, round(p_now * n)), n)
-            pbest = order[(R[:, dim + 1] * n_pb).astype(np.intp)]
+            U, F, cr = trials(X, R, F, cr, jso, t, order, n_pb, archive, per,
+                              period if per is not None else None,
+                              lop if per is not None else None, lo, hi)
             idx = np.arange(n)
-            r1 = (R[:, dim + 2] * (n - 1)).astype(np.intp)
-            r1 += r1 >= idx
-            a, b = np.minimum(idx, r1), np.maximum(idx, r1)
-            r2 = (R[:, dim + 3] * (n + n_arc - 2)).astype(np.intp)
-            r2 += r2 >= a
-            r2 += r2 >= b
-            x2 = np.empty((n, dim))
-            in_pop = r2 < n
-            x2[in_pop] = X[r2[in_pop]]
-            if n_arc:
-                x2[~in_pop] = archive[r2[~in_pop] - n]
-            D1 = X[r1]
-            D1 -= x2
-            D2 = X[pbest] - X
-            if per is not None:
-                _wrap_diff(D1, per, period)
-                _wrap_diff(D2, per, period)
-            V = D1
-            V *= F[:, None]
-            V += X
-            V += fw[:, None] * D2
-            cross = R[:, :dim] < cr[:, None]
-            cross[idx, (R[:, dim + 4] * dim).astype(np.intp)] = True
-            U = np.where(cross, V, X)
-            # ---- periodic variables wrap into [lower, upper)
-            if per is not None:
-                Up = U[:, per]
-                Up -= lop
-                np.mod(Up, period, out=Up)
-                Up += lop
-                U[:, per] = Up
-            # ---- bound repair: midpoint of the parent and the violated bound
-            low = U < lo
-            if low.any():
-                rows, cols = np.nonzero(low)
-                U[rows, cols] = 0.5 * (lo[cols] + X[rows, cols])
-            high = U > hi
-            if high.any():
-                rows, cols = np.nonzero(high)
-                U[rows, cols] = 0.5 * (hi[cols] + X[rows, cols])
             # ---- evaluate (truncated to the budget left)
             if run_evals is not None and run_evals - (tracker.nfev - nfev0) < n:
                 left = run_evals - (tracker.nfev - nfev0)

@@ -59,8 +59,9 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["AUTO_AFTER", "CHUNK", "PARALLEL_MIN", "available", "backend", "compiled",
-           "parallel_ok", "place", "set_backend", "summary", "threads", "use_compiled"]
+__all__ = ["AUTO_AFTER", "CHUNK", "PARALLEL_MIN", "available", "backend", "callee",
+           "compiled", "np_positive", "np_remainder", "parallel_ok", "place", "set_backend",
+           "summary", "threads", "use_compiled"]
 
 #: Joint positions (designs × positions × moving placements) a kernel's calls place
 #: with numpy before ``auto`` turns to its compiled code: about 0.5 s of numpy work
@@ -145,10 +146,13 @@ def use_compiled(work: int, kernel: str = "place") -> bool:
     ``kernel``; counts the work it leaves to numpy.
 
     ``auto`` counts per kernel (the program's placement loop ``"place"``, a
-    problem's own fused pass, the ordered-input assignment): loading a kernel's
-    cached code costs a fixed 0.1–0.4 s, paid only by a kernel that has done
-    :data:`AUTO_AFTER` worth of numpy work in this process, so that a run whose
-    hot path is one kernel never loads the others for a few calls.
+    problem's own fused pass, L-SHADE's step, the ordered-input assignment).  The
+    first compiled kernel of a process costs numba's start, about 0.5 s (its
+    import and first cached code), paid once a kernel has done
+    :data:`AUTO_AFTER` worth of numpy work; after that a kernel's cached code
+    loads in about 10 ms, so a kernel switches after a fiftieth of that.  A run
+    whose hot path is one kernel thus never starts numba for a few calls of
+    another (a knee run's report, say).
     """
     mode = _mode if _mode is not None else backend()
     if mode == "numba":
@@ -156,7 +160,9 @@ def use_compiled(work: int, kernel: str = "place") -> bool:
     if mode == "numpy":
         return False
     done = _placed.get(kernel, 0)
-    if done >= AUTO_AFTER:
+    # numba's start (its import and first cached code, ~0.5 s) is paid once a
+    # process; a further kernel's cached code then loads in ~10 ms
+    if done >= (AUTO_AFTER // 50 if _compiled else AUTO_AFTER):
         return True
     _placed[kernel] = done + work
     return False
@@ -226,6 +232,29 @@ def compiled(fn: Any) -> tuple[Any, Any]:
             twin.__qualname__ = f"{fn.__qualname__}_threaded"
             got = _compiled[fn] = (serial, numba.njit(parallel=True, **opts)(twin))
     return got
+
+
+def np_remainder(a: float, b: float) -> float:  # pragma: no cover - compiled
+    """numpy's float ``np.remainder`` (``npy_divmod``: the sign of the divisor), for a
+    kernel that must give numpy's values (:func:`callee`)."""
+    mod = np.fmod(a, b)
+    if mod != 0.0:
+        if (b < 0.0) != (mod < 0.0):
+            mod += b
+    else:
+        mod = np.copysign(0.0, b)
+    return mod
+
+
+def np_positive(x: float) -> float:  # pragma: no cover - compiled
+    """numpy's ``np.maximum(x, 0.0)`` (NaN propagates), for a kernel (:func:`callee`)."""
+    return x if (x > 0.0 or x != x) else 0.0
+
+
+def callee(fn: Any) -> Any:
+    """The serial compiled ``fn``, for a kernel to call (set as the kernel module's
+    global before the kernel's first call: numba reads globals when it compiles)."""
+    return compiled(fn)[0]
 
 
 def _compile() -> tuple[Any, Any]:

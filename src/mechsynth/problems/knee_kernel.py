@@ -128,31 +128,15 @@ def run(Xt: NDArray[np.float64], ncols: int, *, stroke: int, frac: NDArray[np.fl
 def _kernels(fn: Any) -> tuple[Any, Any]:
     """The compiled variants of a kernel of this module, its callees compiled first."""
     global _remainder, _pos
-    if _remainder is _py_remainder:
-        _remainder = jit.compiled(_py_remainder)[0]
-        _pos = jit.compiled(_py_pos)[0]
+    if _remainder is jit.np_remainder:
+        _remainder = jit.callee(jit.np_remainder)
+        _pos = jit.callee(jit.np_positive)
     return jit.compiled(fn)
 
 
-def _py_remainder(a, b):  # pragma: no cover - compiled
-    """numpy's float ``np.remainder`` (``npy_divmod``): the sign of the divisor."""
-    mod = np.fmod(a, b)
-    if mod != 0.0:
-        if (b < 0.0) != (mod < 0.0):
-            mod += b
-    else:
-        mod = np.copysign(0.0, b)
-    return mod
-
-
-def _py_pos(x):  # pragma: no cover - compiled
-    """``np.maximum(x, 0.0)`` (NaN propagates)."""
-    return x if (x > 0.0 or x != x) else 0.0
-
-
-#: the kernels' callees: compiled once a kernel is (:func:`_kernels`)
-_remainder = _py_remainder
-_pos = _py_pos
+#: the kernels' callees (numpy's remainder and maximum(x, 0)): compiled once a kernel is
+_remainder: Any = jit.np_remainder
+_pos: Any = jit.np_positive
 
 
 def knee_pass(Xt, ncols, stroke, frac, w, sigma, tau, fourbar, tx, ty, fcos, fsin, flex_tol,
