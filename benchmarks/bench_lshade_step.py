@@ -14,6 +14,7 @@ backends give the same results to the bit (``tests/test_lshade_step.py``).
 
 from __future__ import annotations
 
+import argparse
 import os
 import time
 
@@ -59,6 +60,10 @@ def step_time(n: int, repeat: int = 2000) -> float:
 
 
 def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--evaluations", type=int, default=270_000,
+                    help="budget of the whole run (default: the knee's, 270,000)")
+    a = ap.parse_args()
     backends = ("numpy", "numba") if jit.available() else ("numpy",)
     print(f"load average: {os.getloadavg()[0]:.2f}; backends: {', '.join(backends)}")
     for n in (5, 20, 100, 300):
@@ -68,7 +73,7 @@ def main() -> None:
             cells.append(f"{b} {step_time(n) * 1e6:7.1f} us")
         print(f"trial step, {n:3d} individuals x {DIM} variables: {'  '.join(cells)}",
               flush=True)
-    settings = {**algorithm_defaults("knee", "lshade", DIM), "max_evaluations": 270_000}
+    settings = {**algorithm_defaults("knee", "lshade", DIM), "max_evaluations": a.evaluations}
     for b in backends:
         jit.set_backend(b)
         alg = get_algorithm("lshade", **settings)
