@@ -212,6 +212,8 @@ def test_presets_give_the_solved_biped_its_budget_unless_the_clock_is_asked_for(
     assert problem_defaults("knee", "lshade") == {"stroke_ends": "solved"}
     assert problem_defaults("knee", "ga") == {}
     assert algorithm_defaults("knee", "lshade", 17)["max_evaluations"] == KNEE_SOLVED_BUDGET
+    four = algorithm_defaults("knee", "lshade", 13)  # the four-bar formulation
+    assert four["sectors"] == 6 and four["max_evaluations"] == 1_200_000
     assert "max_evaluations" not in algorithm_defaults("knee", "lshade", 19)
     assert algorithm_defaults("biped", "lshade", 17)["max_evaluations"] == BIPED_SOLVED_BUDGET
     assert "max_evaluations" not in algorithm_defaults("biped", "lshade", 37)

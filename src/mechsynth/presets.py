@@ -13,6 +13,7 @@ from typing import Any
 __all__ = [
     "BIPED_SOLVED_BUDGET",
     "BIPED_SOLVED_POLISH_SHARE",
+    "KNEE4_LSHADE",
     "KNEE_LSHADE",
     "KNEE_SOLVED_BUDGET",
     "PATH_LSHADE",
@@ -56,6 +57,18 @@ KNEE_LSHADE: dict[str, Any] = {"init_generations": 1750, "pop_floor_rate": 6.0}
 #: 10 of 10 at 300,000 (12.4 s a run), 9 of 10 at 200,000 and 5 of 10 at 100,000,
 #: against 9 of 10 for the paper's 19 variables at their default 950,000 (16.7 s).
 KNEE_SOLVED_BUDGET = 300_000
+
+#: lshade on the knee's four-bar formulation (13 variables), which declares x0 its
+#: configuration variable (``KneeProblem.strata``): its two basins lie at x0 ≈ 33 mm
+#: (RMS 9.647 mm, held by r3 = r4) and at the bound x0 = 50 mm (9.536 mm, the best
+#: known).  Six sectors of x0's range [-50, 50] put them in different sectors (the
+#: top one is [33.3, 50]); with four both lie in [25, 50] and that sector's run
+#: settles in either.  Measured (benchmarks/bench_reliability.py --problems knee4,
+#: seeds 0-9 or 0-19, two runs side by side, 2026-12-18): 19 of 20 at 9.536 mm with
+#: six sectors and 1,200,000 evaluations (median 14.7 s a run), against 8 of 10 with
+#: four at lshade's default 650,000 (9.2 s); six at 650,000 gave 1 of 10, four at
+#: 1,200,000 6 of 10, eight at 1,200,000 3 of 10 (a sector's run too short).
+KNEE4_LSHADE: dict[str, Any] = {"sectors": 6, "max_evaluations": 1_200_000}
 
 
 def paper_settings(problem: str, algorithm: str, dim: int | None = None) -> dict[str, Any]:
@@ -107,7 +120,8 @@ def algorithm_defaults(problem: str, algorithm: str, dim: int | None = None) -> 
     problems :data:`PATH_LSHADE` (independent restarts, each run's best
     polished on the residuals); on the knee :data:`KNEE_LSHADE` (a cut budget
     shrinks the initial population) and, with its stroke ends solved (``dim`` 17),
-    :data:`KNEE_SOLVED_BUDGET` evaluations.
+    :data:`KNEE_SOLVED_BUDGET` evaluations, or in its four-bar formulation
+    (``dim`` 13) :data:`KNEE4_LSHADE` (six sectors of x0, 1,200,000 evaluations).
     """
     out = paper_settings(problem, algorithm, dim)
     if problem in ("path", "curve") and algorithm == "lshade":
@@ -116,6 +130,8 @@ def algorithm_defaults(problem: str, algorithm: str, dim: int | None = None) -> 
         out.update(KNEE_LSHADE)
         if dim == 17:  # the Watt I knee with its stroke ends solved
             out["max_evaluations"] = KNEE_SOLVED_BUDGET
+        elif dim == 13:  # the four-bar formulation
+            out.update(KNEE4_LSHADE)
     if problem == "biped" and algorithm == "lshade" and dim == 17:
         out["max_evaluations"] = BIPED_SOLVED_BUDGET
         out["polish_share"] = BIPED_SOLVED_POLISH_SHARE
