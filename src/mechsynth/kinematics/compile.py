@@ -768,6 +768,17 @@ class BoundProgram:
             return r
         return np.broadcast_to(np.asarray(r, dtype=float), (self.n,))
 
+    def instructions(self) -> tuple[Any, ...]:
+        """What the compiled loop reads for these designs (built once, kept): the
+        program's instruction table (a ``_Table``: ``ops``, ``static_rows``,
+        ``rad_names``, …), the static joints' positions (J, 2, n), the per-design
+        constants (m, n) and the crank's phase (n,) or None
+        (:func:`~mechsynth.kinematics.jit.place`).  For a kernel that places
+        joints itself (e.g. :mod:`~mechsynth.problems.biped_kernel`)."""
+        if self._compiled is None:
+            self._compiled = _compiled_constants(self.program, self._st, self.n)
+        return self._compiled
+
     def __call__(self, inputs: ArrayLike) -> Motion:
         """Evaluate the bound designs at ``inputs`` (n, p) or (p,) -> :class:`Motion`."""
         n = self.n
@@ -784,9 +795,7 @@ class BoundProgram:
         prog = self.program
         st = self._st.fork(qT, p)
         if prog._moving and _use_compiled(n * p * len(prog._moving)):
-            if self._compiled is None:
-                self._compiled = _compiled_constants(prog, self._st, n)
-            _place_compiled(prog, st, self._compiled)
+            _place_compiled(prog, st, self.instructions())
             return Motion(prog, st)
         with np.errstate(**_QUIET):
             for step in prog._moving:

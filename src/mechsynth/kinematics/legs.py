@@ -428,6 +428,15 @@ class BoundLeg:
                              side[:, 1:] * ca[:, 1:], -side[:, 1:] * sn[:, 1:]], axis=1)
         self._flat = self.leg._flat.bind(XF)
 
+    def instructions(self) -> tuple[tuple[Any, ...], tuple[Any, ...] | None,
+                                    NDArray[np.intp] | None]:
+        """The compiled loop's inputs (:meth:`BoundProgram.instructions`) of the main
+        program, of the frame-point program of the flat-triangle designs (None if
+        there are none) and those designs' rows (None), for a kernel that places
+        the leg itself (:mod:`~mechsynth.problems.biped_kernel`)."""
+        flat = None if self._flat is None else self._flat.instructions()
+        return self._main.instructions(), flat, self._flat_rows
+
     def five_constants(self) -> tuple[FloatArray, FloatArray, FloatArray]:
         """``(l12² − l11², 2·l12, 2·l11)`` (n, 1): the five-bar's per-design constants of
         the half-angle denominators (eqs. 22, 28)."""

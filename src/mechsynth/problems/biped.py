@@ -81,6 +81,7 @@ from ..kinematics.legs import (
     eightbar_pose,
 )
 from ..kinematics.solve import SolvedInputs, scores_at, solve_inputs
+from . import biped_kernel
 from .base import DesignError, Problem, finite_setting
 from .biped_data import TABLE4_J_BEST, TABLE5, TABLE6, TABLE6_CASE7_L8_AS_PRINTED
 from .constraints import ConstraintSet, Declared
@@ -664,6 +665,13 @@ class BipedProblem(Problem):
         """:meth:`solve_cranks` of one block (inside np.errstate)."""
         k, m = X.shape[0], self.n_positions
         tx = self._target_x + X[:, 16:17]  # (k, m)
+        fast = biped_kernel.solve(
+            self.leg, X, tx, self._target_y, self._crank_classes, samples=self.crank_samples,
+            offset=_INFEASIBLE, newton=2, delta=_NEWTON_STEP, sections=_EDGE_SECTIONS,
+            points=_EDGE_SECTIONS_POINTS, floor=self.morphology_floor,
+            limits=(TWO_PI - THREE_QUARTER_PI, QUARTER_PI - TWO_PI))
+        if fast is not None:  # the same angles to the bit, in one compiled pass
+            return fast
         ty = np.broadcast_to(self._target_y, (k, m))
         res = solve_inputs(self.leg, X[:, :16], "E", (tx, ty), samples=self.crank_samples,
                            penalty=self.crank_penalty, classes=self._crank_classes,
