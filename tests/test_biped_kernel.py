@@ -86,3 +86,30 @@ def test_solve_declines_under_numpy() -> None:
     finally:
         jit.set_backend(prev)
     assert out is None
+
+
+@pytest.mark.parametrize("signs", SIGNS[:3], ids=["paper", "s7=s8", "s11=s12"])
+def test_context_pass_on_the_papers_variables(signs: dict | None) -> None:
+    """The 37-variable problem (the crank angles its own variables): the compiled
+    context pass gives the numpy path's objective and constraints to the bit."""
+    p = BipedProblem(branch_signs=signs)
+    ps = BipedProblem(cranks="solved", branch_signs=signs)
+    X17 = _designs(ps, 200, seed=11)
+    prev = jit.set_backend("numpy")
+    try:
+        T = ps.solve_cranks(X17)  # mostly assembling angles, some at constraint edges
+    finally:
+        jit.set_backend(prev)
+    rng = np.random.default_rng(2)
+    T[::3] = rng.random(T[::3].shape) * 2.0 * np.pi
+    X = np.concatenate([X17, T], axis=1)
+    out = []
+    for backend in ("numpy", "numba"):
+        prev = jit.set_backend(backend)
+        try:
+            ev = p.evaluate(X)
+        finally:
+            jit.set_backend(prev)
+        out.append((ev.f, ev.g))
+    for u, v in zip(out[0], out[1], strict=True):
+        assert np.array_equal(u, v, equal_nan=True)

@@ -74,6 +74,7 @@ from ..kinematics.legs import (
     LEG_JOINTS,
     PAPER_SIGNS,
     TRIANGLE_TOL,
+    BoundLeg,
     BranchSigns,
     EightBarPose,
     LegMotion,
@@ -171,13 +172,14 @@ class _Context:
     """What the declared constraints read for one block of designs (n, 37 expanded).
 
     ``design``: the per-design block (n, 16) (:meth:`BipedProblem._design_block`);
-    ``motion``: the leg at the designs' crank angles; the per-position arrays (n, m)
-    are computed from it once: negated radicands, morphology heights, and the raw
-    ``θ12 − θ11`` at the stance set (n, len(stance_k)).
+    the per-position arrays (n, m) of the leg at the designs' crank angles: the foot
+    ``ex``, ``ey``, negated radicands, morphology heights, and the raw ``θ12 − θ11``
+    at the stance set (n, len(stance_k)).
     """
 
     design: NDArray[np.float64]
-    motion: LegMotion
+    ex: NDArray[np.float64]
+    ey: NDArray[np.float64]
     neg_rad4: NDArray[np.float64]
     neg_rad8: NDArray[np.float64]
     neg_rad12: NDArray[np.float64]
@@ -454,8 +456,10 @@ class BipedProblem(Problem):
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
             design = self._design_block(X)
             for i in range(0, n, b):
-                self._evaluate_block(self._full_block(X[i : i + b]), design[i : i + b],
-                                     f[i : i + b], g[i : i + b])
+                Xb = X[i : i + b]
+                bound = self.leg.bind(Xb[:, :16])  # the dimensions, bound once for both
+                self._evaluate_block(self._full_block(Xb, bound), design[i : i + b],
+                                     f[i : i + b], g[i : i + b], bound)
         return f, g
 
     def constraint_values(self, ctx: _Context, out: NDArray[np.float64]) -> None:
@@ -475,22 +479,31 @@ class BipedProblem(Problem):
                                  f"declared ({n}, {d.width})")
             out[:, sl] = v
 
-    def _context(self, XF: NDArray[np.float64], design: NDArray[np.float64]) -> _Context:
-        """The leg at the designs' own crank angles and what the constraints read."""
-        lm = self.leg(XF[:, :16], XF[:, 17:])
+    def _context(self, XF: NDArray[np.float64], design: NDArray[np.float64],
+                 bound: BoundLeg | None = None) -> _Context:
+        """The leg at the designs' own crank angles and what the constraints read
+        (``bound``: the designs' dimensions already bound, :meth:`LegProgram.bind`)."""
+        if bound is None:
+            bound = self.leg.bind(XF[:, :16])
+        fast = biped_kernel.context(bound, XF[:, 17:], self._stance_idx)
+        if fast is not None:  # the same arrays to the bit, in one compiled pass
+            return _Context(design, *fast)
+        lm = bound(XF[:, 17:])
         rad = lm.radicand
-        return _Context(design, lm, -rad["P4"], -rad["P8"], -rad["P11"],
+        return _Context(design, lm.x["E"], lm.y["E"], -rad["P4"], -rad["P8"], -rad["P11"],
                         lm.mu5_offset(self._stance_idx), lm.y["P4"], lm.y["P8"], lm.y["P11"])
 
     def _evaluate_block(self, XF: NDArray[np.float64], design: NDArray[np.float64],
-                        f: NDArray[np.float64], g: NDArray[np.float64]) -> None:
+                        f: NDArray[np.float64], g: NDArray[np.float64],
+                        bound: BoundLeg | None = None) -> None:
         """Objective (eq. 32) and every constraint column of one block (expanded designs),
         written into ``f`` and ``g``."""
-        ctx = self._context(XF, design)
-        lm = ctx.motion
-        ex = lm.x["E"] - self._target_x
+        ctx = self._context(XF, design, bound)
+        # positions-first memory, whatever the motion's (einsum's order of addition
+        # follows the layout): the objective does not depend on how the leg was placed
+        ex = np.asfortranarray(ctx.ex) - self._target_x
         ex -= XF[:, 16:17]
-        ey = lm.y["E"] - self._target_y
+        ey = np.asfortranarray(ctx.ey) - self._target_y
         np.einsum("ij,ij->i", ex, ex, out=f)
         f += np.einsum("ij,ij->i", ey, ey)
         self.constraint_values(ctx, g)
@@ -538,10 +551,11 @@ class BipedProblem(Problem):
         return out
 
     # ------------------------------------------------------------ crank angles
-    def _full_block(self, X: NDArray[np.float64]) -> NDArray[np.float64]:
+    def _full_block(self, X: NDArray[np.float64],
+                    bound: BoundLeg | None = None) -> NDArray[np.float64]:
         if self.cranks == "variables":
             return X
-        return np.concatenate([X, self._solve_cranks(X)], axis=1)
+        return np.concatenate([X, self._solve_cranks(X, bound)], axis=1)
 
     def full_design(self, X: ArrayLike) -> NDArray[np.float64]:
         """Designs as the paper's full vectors ``[l1 … l14, θ1, θ5, x_ini, θ2^1 … θ2^n]``.
@@ -661,15 +675,17 @@ class BipedProblem(Problem):
             cls = np.broadcast_to(self._crank_classes[: T.shape[1]], T.shape)
             return lm.x["E"], lm.y["E"], np.choose(cls, pen)
 
-    def _solve_cranks(self, X: NDArray[np.float64]) -> NDArray[np.float64]:
-        """:meth:`solve_cranks` of one block (inside np.errstate)."""
+    def _solve_cranks(self, X: NDArray[np.float64],
+                      bound: BoundLeg | None = None) -> NDArray[np.float64]:
+        """:meth:`solve_cranks` of one block (inside np.errstate; ``bound``: its
+        dimensions already bound)."""
         k, m = X.shape[0], self.n_positions
         tx = self._target_x + X[:, 16:17]  # (k, m)
         fast = biped_kernel.solve(
             self.leg, X, tx, self._target_y, self._crank_classes, samples=self.crank_samples,
             offset=_INFEASIBLE, newton=2, delta=_NEWTON_STEP, sections=_EDGE_SECTIONS,
             points=_EDGE_SECTIONS_POINTS, floor=self.morphology_floor,
-            limits=(TWO_PI - THREE_QUARTER_PI, QUARTER_PI - TWO_PI))
+            limits=(TWO_PI - THREE_QUARTER_PI, QUARTER_PI - TWO_PI), bound=bound)
         if fast is not None:  # the same angles to the bit, in one compiled pass
             return fast
         ty = np.broadcast_to(self._target_y, (k, m))

@@ -44,11 +44,13 @@ from numpy.typing import NDArray
 from ..kinematics import jit
 from ..kinematics.solve import input_grid
 
-__all__ = ["CALL_WORK", "CHUNK", "cranks_pass", "solve"]
+__all__ = ["CALL_WORK", "CHUNK", "CONTEXT_WORK", "context", "context_pass", "cranks_pass", "solve"]
 
 #: the fixed numpy cost of one solved-cranks call (about 2 ms), in the joint positions
 #: of :data:`~mechsynth.kinematics.jit.AUTO_AFTER` (about 25 ns each).
 CALL_WORK = 80_000
+#: the fixed numpy cost of one context call (binding aside, about 0.2 ms)
+CONTEXT_WORK = 8_000
 #: designs placed together (their search steps in lockstep, so that each placement
 #: loop runs over a block of designs, as the description's loop is written for)
 CHUNK = 32
@@ -60,7 +62,7 @@ _RADICANDS = ("P4", "P8", "P11")
 def solve(leg: Any, X: NDArray[np.float64], tx: NDArray[np.float64], ty: NDArray[np.float64],
           classes: NDArray[np.intp], *, samples: int, offset: float, newton: int,
           delta: float, sections: int, points: int, floor: float, limits: tuple[float, float],
-          ) -> NDArray[np.float64] | None:
+          bound: Any = None) -> NDArray[np.float64] | None:
     """The solved crank angles (n, m) in [0, 2π) from the compiled pass, or None for the
     numpy path.
 
@@ -85,6 +87,8 @@ def solve(leg: Any, X: NDArray[np.float64], tx: NDArray[np.float64], ty: NDArray
     limits : (float, float)
         ``2π − 3π/4`` and ``π/4 − 2π``: the five-bar transmission bounds on
         ``θ12 − θ11`` (eq. 54).
+    bound : BoundLeg, optional
+        The designs' dimensions already bound (``leg.bind(X[:, :16])``).
 
     Returns
     -------
@@ -95,40 +99,24 @@ def solve(leg: Any, X: NDArray[np.float64], tx: NDArray[np.float64], ty: NDArray
     n, m = tx.shape
     if not jit.use_compiled(n * samples * m * 3 + CALL_WORK, "biped_cranks"):
         return None
-    bound = leg.bind(X[:, :16])
-    main, flat, rows = bound.instructions()
-    jidx = np.array([leg.program.joints.index(j) for j in _JOINTS], dtype=np.int64)
-    ridx = np.array([main[0].rad_names.index(r) for r in _RADICANDS], dtype=np.int64)
-    if flat is not None and (leg._flat.joints != leg.program.joints or flat[0].n_aux
-                             or flat[0].rad_names != main[0].rad_names):
-        return None  # pragma: no cover - the leg's two programs agree
+    if bound is None:
+        bound = leg.bind(X[:, :16])
+    got = _parts(leg, bound)
     grid, h, periodic, _ = input_grid(leg, samples)
-    if not periodic or main[0].n_aux:  # pragma: no cover - the leg's crank turns fully
+    if got is None or not periodic:  # pragma: no cover - the leg's crank turns fully
         return None
+    jidx, ridx, parts = got
     frac = np.arange(1, points + 1) / (points + 1.0)
     signs = leg.signs
     out = np.empty((n, m))
     serial, parallel = _kernels()
     kernel = parallel if jit.parallel_ok(n * samples) else serial
     cls = np.ascontiguousarray(classes, dtype=np.int64)
-    # the designs of each program (the flat-triangle rows run the frame-point one), each
-    # program's per-design arrays in the order of its designs
-    if flat is None:
-        parts = [(main, None)]
-    else:
-        keep = np.setdiff1d(np.arange(n), rows)
-        tab, sxy, const, phase = main
-        parts = [((tab, sxy[:, :, keep], const[:, keep], None if phase is None
-                   else phase[keep]), keep), (flat, rows)]
-    for (tab, sxy, const, phase), idx in parts:
-        k = n if idx is None else idx.size
-        if not k:
-            continue
+    for tab, sxy, const, phase, has, idx in parts:
         sel = slice(None) if idx is None else idx
-        res = out if idx is None else np.empty((k, m))
-        kernel(tab.ops, tab.static_rows, np.ascontiguousarray(sxy), np.ascontiguousarray(const),
-               np.zeros(1) if phase is None else np.ascontiguousarray(phase),
-               phase is not None, jidx, ridx, tab.n_rad, len(leg.program.joints),
+        res = out if idx is None else np.empty((idx.size, m))
+        kernel(tab.ops, tab.static_rows, sxy, const, phase, has, jidx, ridx, tab.n_rad,
+               len(leg.program.joints),
                X[sel, 10].copy(), X[sel, 11].copy(), float(floor), signs.s7 == signs.s8,
                signs.s11 == -signs.s12, float(limits[0]), float(limits[1]),
                np.ascontiguousarray(tx[sel]), np.ascontiguousarray(ty), cls, grid, float(h),
@@ -138,19 +126,166 @@ def solve(leg: Any, X: NDArray[np.float64], tx: NDArray[np.float64], ty: NDArray
     return out
 
 
+def context(bound: Any, T: NDArray[np.float64], stance: NDArray[np.intp]
+            ) -> tuple[NDArray[np.float64], ...] | None:
+    """What the biped's constraints read at the designs' own crank angles, from the
+    compiled pass, or None for the numpy path.
+
+    Parameters
+    ----------
+    bound : BoundLeg
+        The designs' dimensions, bound (:meth:`~mechsynth.kinematics.legs.LegProgram.bind`).
+    T : float64 (n, m)
+        Each design's crank angles θ2^1 … θ2^m.
+    stance : int (s,)
+        The stance positions (where ``θ12 − θ11`` is read).
+
+    Returns
+    -------
+    (ex, ey, −radicand P4, −radicand P8, −radicand P11, θ12 − θ11, y P4, y P8, y P11)
+        Arrays (n, m), the offset (n, s); None where the backend says numpy.
+    """
+    n, m = T.shape
+    if not jit.use_compiled(n * m * 9 + CONTEXT_WORK, "biped_context"):
+        return None
+    leg = bound.leg
+    got = _parts(leg, bound)
+    if got is None:  # pragma: no cover - the leg's programs are the shape read here
+        return None
+    jidx, ridx, parts = got
+    stance = np.ascontiguousarray(stance, dtype=np.int64)
+    # positions-first memory, as the program's motion arrays are (a row sum over the
+    # positions, the objective's einsum, then adds in the same order)
+    outs = [np.empty((m, n)).T for _ in range(5)]
+    outs.insert(5, np.empty((stance.size, n)).T)
+    outs += [np.empty((m, n)).T for _ in range(3)]
+    X = bound.X
+    serial, parallel = _context_kernels()
+    kernel = parallel if jit.parallel_ok(n * m) else serial
+    signs = leg.signs
+    for tab, sxy, const, phase, has, idx in parts:
+        sel = slice(None) if idx is None else idx
+        res = outs if idx is None else [np.empty((idx.size, a.shape[1])) for a in outs]
+        kernel(tab.ops, tab.static_rows, sxy, const, phase, has, jidx, ridx, tab.n_rad,
+               len(leg.program.joints), X[sel, 10].copy(), X[sel, 11].copy(),
+               signs.s7 == signs.s8, signs.s11 == -signs.s12, np.ascontiguousarray(T[sel]),
+               stance, CHUNK, *res)
+        if idx is not None:
+            for a, r in zip(outs, res, strict=True):
+                a[idx] = r
+    return tuple(outs)
+
+
+def _parts(leg: Any, bound: Any) -> tuple[Any, Any, list[tuple[Any, ...]]] | None:
+    """The joints' and radicands' indices the passes read, and per program of the leg
+    the designs it places: ``(table, static joints, constants, phase, has_phase,
+    rows)`` with the per-design arrays in the order of ``rows`` (None: every design).
+    The flat-triangle designs run the frame-point program (:class:`~mechsynth.
+    kinematics.legs.BoundLeg`), the others the main one.  None where the programs
+    are not the shape the passes read."""
+    main, flat, rows = bound.instructions()
+    if main[0].n_aux or leg.program.input_kind != "crank":  # pragma: no cover
+        return None
+    if flat is not None and (leg._flat.joints != leg.program.joints or flat[0].n_aux
+                             or flat[0].rad_names != main[0].rad_names):
+        return None  # pragma: no cover - the leg's two programs agree
+    jidx = np.array([leg.program.joints.index(j) for j in _JOINTS], dtype=np.int64)
+    ridx = np.array([main[0].rad_names.index(r) for r in _RADICANDS], dtype=np.int64)
+
+    def part(c: tuple[Any, ...], idx: Any, gather: bool) -> tuple[Any, ...]:
+        tab, sxy, const, phase = c
+        if gather:
+            sxy, const = sxy[:, :, idx], const[:, idx]
+            phase = None if phase is None else phase[idx]
+        return (tab, np.ascontiguousarray(sxy), np.ascontiguousarray(const),
+                np.zeros(1) if phase is None else np.ascontiguousarray(phase),
+                phase is not None, idx)
+
+    if flat is None:
+        return jidx, ridx, [part(main, None, False)]
+    keep = np.setdiff1d(np.arange(bound.n), rows)
+    parts = [part(main, keep, True)] if keep.size else []
+    return jidx, ridx, [*parts, part(flat, rows, False)]
+
+
 def _kernels() -> tuple[Any, Any]:
     """The compiled variants of :func:`cranks_pass`, its callees compiled first (each
     before the functions that call it: numba reads a global when it compiles)."""
-    global _place, _remainder, _pos, _score, _clip, _leg_at, _gather
+    global _place, _remainder, _pos, _score, _clip, _leg_at, _gather, _foot, _offset
     if _remainder is jit.np_remainder:
         _place = jit.callee(jit._place_loop)
         _remainder = jit.callee(jit.np_remainder)
         _pos = jit.callee(jit.np_positive)
+        _foot = jit.callee(_foot_xy)
+        _offset = jit.callee(_theta_offset)
         _score = jit.callee(_score_at)
         _clip = jit.callee(_clip_to)
         _leg_at = jit.callee(_leg_motion)
         _gather = jit.callee(_gather_columns)
     return jit.compiled(cranks_pass)
+
+
+def _context_kernels() -> tuple[Any, Any]:
+    """The compiled variants of :func:`context_pass` (its callees compiled first)."""
+    _kernels()
+    return jit.compiled(context_pass)
+
+
+def _foot_xy(P, t, c, jidx, mirror7):  # pragma: no cover - compiled
+    """The foot E (LegMotion.x["E"], y["E"]) at position ``t`` of design ``c`` of ``P``:
+    with θ7's other root (``mirror7``) moved by P8' − P8 (legs.mirror of P8 in P6–O8)."""
+    je, j8, j6, jo8 = jidx[0], jidx[2], jidx[5], jidx[6]
+    exv = P[je, 0, t, c]
+    eyv = P[je, 1, t, c]
+    if mirror7:
+        p8x = P[j8, 0, t, c]
+        p8y = P[j8, 1, t, c]
+        ax = P[j6, 0, t, c]
+        ay = P[j6, 1, t, c]
+        dx = P[jo8, 0, t, c] - ax
+        dy = P[jo8, 1, t, c] - ay
+        ux = p8x - ax
+        uy = p8y - ay
+        s = 2.0 * (ux * dx + uy * dy) / (dx * dx + dy * dy)
+        exv = exv + ((ax + s * dx - ux) - p8x)
+        eyv = eyv + ((ay + s * dy - uy) - p8y)
+    return exv, eyv
+
+
+def _theta_offset(P, t, c, jidx, l11, l12, direct11):  # pragma: no cover - compiled
+    """``θ12 − θ11`` from the raw angles (LegMotion.mu5_offset, theta12_theta11) at
+    position ``t`` of design ``c``; ``direct11`` False: θ11's other root (P11 mirrored
+    in the line Q–P8)."""
+    j8, j11, jq = jidx[2], jidx[3], jidx[4]
+    two_pi = 2.0 * np.pi
+    p8x = P[j8, 0, t, c]
+    p8y = P[j8, 1, t, c]
+    qx = P[jq, 0, t, c]
+    qy = P[jq, 1, t, c]
+    px = P[j11, 0, t, c]
+    py = P[j11, 1, t, c]
+    k5 = l12 * l12 - l11 * l11  # BoundLeg.five_constants
+    wx = p8x - qx
+    wy = p8y - qy
+    ww = wx * wx + wy * wy
+    x12 = (ww + k5) - (2.0 * l12) * wx
+    x11 = (ww - k5) + (2.0 * l11) * wx
+    if direct11:
+        bx = px - qx
+        by = py - qy
+    else:
+        ux = px - qx
+        uy = py - qy
+        s = 2.0 * (ux * wx + uy * wy) / (wx * wx + wy * wy)
+        bx = (qx + s * wx - ux) - qx
+        by = (qy + s * wy - uy) - qy
+    t12 = np.arctan2(py - p8y, px - p8x)
+    if x12 < 0.0:
+        t12 = t12 - np.copysign(two_pi, t12)
+    t11 = np.arctan2(by, bx)
+    if x11 < 0.0:
+        t11 = t11 - np.copysign(two_pi, t11)
+    return t12 - t11
 
 
 def _leg_motion(prog, stat, const, ph, q, p, ci, rows1, cols1, l11s, l12s, leg,
@@ -171,34 +306,17 @@ def _leg_motion(prog, stat, const, ph, q, p, ci, rows1, cols1, l11s, l12s, leg,
     nc = stat.shape[2]
     _place(ops, sr, stat, const, q[:p], ci, ph, has, P[:, :, :p, :nc], rad[:, :p, :nc],
            aux[:, :, :p, :nc], 256)
-    je, j4, j8, j11, jq, j6, jo8 = jidx[0], jidx[1], jidx[2], jidx[3], jidx[4], jidx[5], jidx[6]
+    j4, j8, j11 = jidx[1], jidx[2], jidx[3]
     r4, r8, r11 = ridx[0], ridx[1], ridx[2]
-    two_pi = 2.0 * np.pi
     for t in range(p):
         for c in range(nc):
-            l11 = l11s[c]
-            l12 = l12s[c]
-            k5 = l12 * l12 - l11 * l11  # BoundLeg.five_constants
-            p8x = P[j8, 0, t, c]
-            p8y = P[j8, 1, t, c]
-            exv = P[je, 0, t, c]
-            eyv = P[je, 1, t, c]
-            if mirror7:  # θ7 of the other root: the foot moves by P8' − P8 (legs.mirror)
-                ax = P[j6, 0, t, c]
-                ay = P[j6, 1, t, c]
-                dx = P[jo8, 0, t, c] - ax
-                dy = P[jo8, 1, t, c] - ay
-                ux = p8x - ax
-                uy = p8y - ay
-                s = 2.0 * (ux * dx + uy * dy) / (dx * dx + dy * dy)
-                exv = exv + ((ax + s * dx - ux) - p8x)
-                eyv = eyv + ((ay + s * dy - uy) - p8y)
+            exv, eyv = _foot(P, t, c, jidx, mirror7)
             ex[t, c] = exv
             ey[t, c] = eyv
             # radicands (eq. 59) and morphology (eq. 56), as crank_penalty sums them
             v = _pos(-rad[r4, t, c]) + _pos(-rad[r8, t, c])
             v = v + _pos(-rad[r11, t, c])
-            v = v + (_pos(floor - P[j4, 1, t, c]) + _pos(floor - p8y))
+            v = v + (_pos(floor - P[j4, 1, t, c]) + _pos(floor - P[j8, 1, t, c]))
             v = v + _pos(floor - P[j11, 1, t, c])
             if not (np.isfinite(exv) and np.isfinite(eyv) and np.isfinite(v)):
                 v = np.inf
@@ -206,37 +324,54 @@ def _leg_motion(prog, stat, const, ph, q, p, ci, rows1, cols1, l11s, l12s, leg,
             if not (rows1[t] or cols1[c]):
                 pen1[t, c] = np.nan
                 continue
-            # θ12 − θ11 (LegMotion.mu5_offset / theta12_theta11)
-            qx = P[jq, 0, t, c]
-            qy = P[jq, 1, t, c]
-            px = P[j11, 0, t, c]
-            py = P[j11, 1, t, c]
-            wx = p8x - qx
-            wy = p8y - qy
-            ww = wx * wx + wy * wy
-            x12 = (ww + k5) - (2.0 * l12) * wx
-            x11 = (ww - k5) + (2.0 * l11) * wx
-            if direct11:
-                bx = px - qx
-                by = py - qy
-            else:  # the other root of θ11: P11 mirrored in the line Q–P8
-                ux = px - qx
-                uy = py - qy
-                s = 2.0 * (ux * wx + uy * wy) / (wx * wx + wy * wy)
-                bx = (qx + s * wx - ux) - qx
-                by = (qy + s * wy - uy) - qy
-            t12 = np.arctan2(py - p8y, px - p8x)
-            if x12 < 0.0:
-                t12 = t12 - np.copysign(two_pi, t12)
-            t11 = np.arctan2(by, bx)
-            if x11 < 0.0:
-                t11 = t11 - np.copysign(two_pi, t11)
-            dth = t12 - t11
+            # the five-bar's transmission (eq. 54) on θ12 − θ11
+            dth = _offset(P, t, c, jidx, l11s[c], l12s[c], direct11)
             vs = _pos(dth + lim_hi)
             vs = vs + _pos(lim_lo - dth)
             if not np.isfinite(vs):
                 vs = np.inf
             pen1[t, c] = v + vs
+
+
+def context_pass(ops, sr, sxy, const, ph, has, jidx, ridx, n_rad, n_joints, l11s, l12s,
+                 mirror7, direct11, T, stance, chunk, ex, ey, nr4, nr8, nr11, dth, y4, y8,
+                 y11):  # pragma: no cover - compiled
+    """The leg at each design's own crank angles ``T`` (n, m), in blocks of ``chunk``
+    designs: the foot, the negated radicands (eq. 59), the morphology heights (eq. 56)
+    and ``θ12 − θ11`` at the stance positions (n, len(stance)), as
+    :meth:`~mechsynth.problems.biped.BipedProblem._context` reads them."""
+    n, m = T.shape
+    ns = stance.shape[0]
+    nb = (n + chunk - 1) // chunk
+    j4, j8, j11 = jidx[1], jidx[2], jidx[3]
+    r4, r8, r11 = ridx[0], ridx[1], ridx[2]
+    for b in jit.prange(nb):
+        i0 = b * chunk
+        i1 = min(n, i0 + chunk)
+        nc = i1 - i0
+        P = np.empty((n_joints, 2, m, nc))
+        rad = np.empty((n_rad, m, nc))
+        aux = np.empty((0, 2, m, nc))
+        q = np.empty((m, nc))
+        for t in range(m):
+            for c in range(nc):
+                q[t, c] = T[i0 + c, t]
+        _place(ops, sr, sxy[:, :, i0:i1], const[:, i0:i1], q, 1, ph[i0:i1] if has else ph[0:1],
+               has, P, rad, aux, 256)
+        for c in range(nc):
+            i = i0 + c
+            for t in range(m):
+                exv, eyv = _foot(P, t, c, jidx, mirror7)
+                ex[i, t] = exv
+                ey[i, t] = eyv
+                nr4[i, t] = -rad[r4, t, c]
+                nr8[i, t] = -rad[r8, t, c]
+                nr11[i, t] = -rad[r11, t, c]
+                y4[i, t] = P[j4, 1, t, c]
+                y8[i, t] = P[j8, 1, t, c]
+                y11[i, t] = P[j11, 1, t, c]
+            for u in range(ns):
+                dth[i, u] = _offset(P, stance[u], c, jidx, l11s[i], l12s[i], direct11)
 
 
 def _score_at(exv, eyv, tx, ty, viol, off):  # pragma: no cover - compiled
@@ -292,6 +427,8 @@ _remainder: Any = jit.np_remainder
 _pos: Any = jit.np_positive
 _score: Any = _score_at
 _clip: Any = _clip_to
+_foot: Any = _foot_xy
+_offset: Any = _theta_offset
 _leg_at: Any = _leg_motion
 _gather: Any = _gather_columns
 
