@@ -109,21 +109,50 @@ def solve(leg: Any, X: NDArray[np.float64], tx: NDArray[np.float64], ty: NDArray
     frac = np.arange(1, points + 1) / (points + 1.0)
     signs = leg.signs
     out = np.empty((n, m))
-    serial, parallel = _kernels()
-    kernel = parallel if jit.parallel_ok(n * samples) else serial
+    kernel = _kernels()[0]
     cls = np.ascontiguousarray(classes, dtype=np.int64)
     for tab, sxy, const, phase, has, idx in parts:
-        sel = slice(None) if idx is None else idx
-        res = out if idx is None else np.empty((idx.size, m))
-        kernel(tab.ops, tab.static_rows, sxy, const, phase, has, jidx, ridx, tab.n_rad,
-               len(leg.program.joints),
-               X[sel, 10].copy(), X[sel, 11].copy(), float(floor), signs.s7 == signs.s8,
-               signs.s11 == -signs.s12, float(limits[0]), float(limits[1]),
-               np.ascontiguousarray(tx[sel]), np.ascontiguousarray(ty), cls, grid, float(h),
-               float(delta), float(offset), int(newton), int(sections), frac, CHUNK, res)
-        if idx is not None:
-            out[idx] = res
+        rows_ = np.arange(n) if idx is None else idx
+
+        def run(a: int, b: int, tab: Any = tab, sxy: Any = sxy, const: Any = const,
+                phase: Any = phase, has: bool = has, rows_: Any = rows_) -> None:
+            sel = rows_[a:b]
+            res = np.empty((b - a, m))
+            kernel(tab.ops, tab.static_rows, np.ascontiguousarray(sxy[:, :, a:b]),
+                   np.ascontiguousarray(const[:, a:b]), phase[a:b] if has else phase, has,
+                   jidx, ridx, tab.n_rad, len(leg.program.joints), X[sel, 10], X[sel, 11],
+                   float(floor), signs.s7 == signs.s8, signs.s11 == -signs.s12,
+                   float(limits[0]), float(limits[1]), np.ascontiguousarray(tx[sel]),
+                   np.ascontiguousarray(ty), cls, grid, float(h), float(delta), float(offset),
+                   int(newton), int(sections), frac, CHUNK, res)
+            out[sel] = res
+
+        _split(rows_.size, run)
     return out
+
+
+def _split(n: int, run: Any) -> None:
+    """``run(a, b)`` over the designs ``a:b`` of ``n``: at once, or, with
+    ``MECHSYNTH_THREADS`` > 1 and at least two blocks of :data:`CHUNK` designs per
+    thread, on that many threads, each a contiguous share (the serial kernel, which
+    releases the GIL; each design is computed by one thread alone, so the results do not
+    depend on the split)."""
+    k = jit.threads()
+    if k < 2 or n < 2 * k * CHUNK or not jit.parallel_ok(n * CHUNK):
+        run(0, n)
+        return
+    global _pool
+    if _pool is None:
+        from concurrent.futures import ThreadPoolExecutor
+
+        _pool = ThreadPoolExecutor(k, thread_name_prefix="mechsynth-biped")
+    step = -(-n // (k * CHUNK)) * CHUNK
+    futures = [_pool.submit(run, a, min(n, a + step)) for a in range(0, n, step)]
+    for f in futures:
+        f.result()
+
+
+_pool: Any = None
 
 
 def context(bound: Any, T: NDArray[np.float64], stance: NDArray[np.intp]
@@ -160,19 +189,24 @@ def context(bound: Any, T: NDArray[np.float64], stance: NDArray[np.intp]
     outs.insert(5, np.empty((stance.size, n)).T)
     outs += [np.empty((m, n)).T for _ in range(3)]
     X = bound.X
-    serial, parallel = _context_kernels()
-    kernel = parallel if jit.parallel_ok(n * m) else serial
+    kernel = _context_kernels()[0]
     signs = leg.signs
     for tab, sxy, const, phase, has, idx in parts:
-        sel = slice(None) if idx is None else idx
-        res = outs if idx is None else [np.empty((idx.size, a.shape[1])) for a in outs]
-        kernel(tab.ops, tab.static_rows, sxy, const, phase, has, jidx, ridx, tab.n_rad,
-               len(leg.program.joints), X[sel, 10].copy(), X[sel, 11].copy(),
-               signs.s7 == signs.s8, signs.s11 == -signs.s12, np.ascontiguousarray(T[sel]),
-               stance, CHUNK, *res)
-        if idx is not None:
-            for a, r in zip(outs, res, strict=True):
-                a[idx] = r
+        rows_ = np.arange(n) if idx is None else idx
+
+        def run(a: int, b: int, tab: Any = tab, sxy: Any = sxy, const: Any = const,
+                phase: Any = phase, has: bool = has, rows_: Any = rows_) -> None:
+            sel = rows_[a:b]
+            res = [np.empty((o.shape[1], b - a)).T for o in outs]
+            kernel(tab.ops, tab.static_rows, np.ascontiguousarray(sxy[:, :, a:b]),
+                   np.ascontiguousarray(const[:, a:b]), phase[a:b] if has else phase, has,
+                   jidx, ridx, tab.n_rad, len(leg.program.joints), X[sel, 10], X[sel, 11],
+                   signs.s7 == signs.s8, signs.s11 == -signs.s12, np.ascontiguousarray(T[sel]),
+                   stance, CHUNK, *res)
+            for o, r in zip(outs, res, strict=True):
+                o[sel] = r
+
+        _split(rows_.size, run)
     return tuple(outs)
 
 
