@@ -235,9 +235,23 @@ class TaskContext:
         self.direction, self.excess, self.total = prob.timing.motion(X, self.th)
         self._arc: Any = None
         self._loops: dict[str, tuple[Any, Any]] = {}
+        self._lengths: dict[str, tuple[Any, Any, Any, Any]] = {}
+        self._refs: dict[Any, Any] = {}
 
     def ref(self, r: Any) -> Any:
-        return self.prob._ref(self.Xp, r)
+        """A variable slot's values (:meth:`LinkageTask._ref`), computed once a context."""
+        got = self._refs.get(r)
+        if got is None:
+            got = self._refs[r] = self.prob._ref(self.Xp, r)
+        return got
+
+    def loop_lengths(self, loop: _Loop) -> tuple[Any, Any, Any, Any]:
+        """Ground, crank, coupler and rocker lengths (n,) of an input loop, computed once
+        a context (several constraints read them)."""
+        got = self._lengths.get(loop.joint)
+        if got is None:
+            got = self._lengths[loop.joint] = self.prob._loop_lengths(self, loop)
+        return got
 
     @property
     def arc(self) -> Any:
@@ -622,19 +636,18 @@ class LinkageTask(Problem):
             dx = m.x[loop.ground][:, :1] - m.x[loop.pivot][:, :1]
             dy = m.y[loop.ground][:, :1] - m.y[loop.pivot][:, :1]
             r1, phi = np.hypot(dx, dy), np.arctan2(dy, dx)
-        r1 = np.broadcast_to(r1, (ctx.X.shape[0], 1))[:, 0]
-        r2 = np.broadcast_to(r2, (ctx.X.shape[0], 1))[:, 0]
-        phi = np.broadcast_to(phi, (ctx.X.shape[0], 1))[:, 0]
+        n = ctx.X.shape[0]
+        r1, r2, phi = _column(r1, n), _column(r2, n), _column(phi, n)
         phase = ctx.ref(loop.phase)
         start = ctx.th[:, 0] if isinstance(phase, float) and phase == 0.0 else \
-            ctx.th[:, 0] + np.broadcast_to(phase, (ctx.X.shape[0], 1))[:, 0]
+            ctx.th[:, 0] + _column(phase, n)
         return diagonal_range(r1, r2, start - phi, ctx.total)
 
     def _loop_lengths(self, ctx: TaskContext, loop: _Loop) -> tuple[Any, Any, Any, Any]:
         n = ctx.X.shape[0]
 
         def col(v: Any) -> Any:
-            return np.broadcast_to(v, (n, 1))[:, 0]
+            return _column(v, n)
 
         if loop.r1 is not None:
             r1 = col(ctx.ref(loop.r1))
@@ -703,7 +716,7 @@ class LinkageTask(Problem):
         where = f" of the input four-bar through {loop.joint}"
         if s["grashof"]:
             def grashof(ctx: TaskContext, lp: _Loop = loop) -> Any:
-                L = np.stack(self._loop_lengths(ctx, lp))
+                L = np.stack(ctx.loop_lengths(lp))
                 return 2.0 * (L.min(axis=0) + L.max(axis=0)) - L.sum(axis=0)
 
             out.append(Declared("grashof" + sfx, "infeasible", "Grashof s + l ≤ p + q", u,
@@ -711,7 +724,7 @@ class LinkageTask(Problem):
                                 + ("" if first else where), grashof))
         if s["crank_shortest"]:
             def shortest(ctx: TaskContext, lp: _Loop = loop) -> Any:
-                r1, r2, r3, r4 = self._loop_lengths(ctx, lp)
+                r1, r2, r3, r4 = ctx.loop_lengths(lp)
                 return r2 - np.minimum(np.minimum(r1, r3), r4)
 
             out.append(Declared("crank_shortest" + sfx, "infeasible", "crank-rocker condition",
@@ -719,7 +732,7 @@ class LinkageTask(Problem):
                                 + ("" if first else where), shortest))
         if s["full_rotation"]:
             def full(ctx: TaskContext, lp: _Loop = loop) -> Any:
-                r1, r2, r3, r4 = self._loop_lengths(ctx, lp)
+                r1, r2, r3, r4 = ctx.loop_lengths(lp)
                 return np.minimum(r1, r2) - np.minimum(r3, r4)
 
             out.append(Declared("full_rotation" + sfx, "infeasible",
@@ -729,7 +742,7 @@ class LinkageTask(Problem):
         if s["motion_assembly"]:
             def along(ctx: TaskContext, lp: _Loop = loop) -> Any:
                 bdmin, bdmax = ctx.bd_range(lp)
-                _, _, r3, r4 = self._loop_lengths(ctx, lp)
+                _, _, r3, r4 = ctx.loop_lengths(lp)
                 return np.maximum(np.abs(r3 - r4) - bdmin, bdmax - (r3 + r4))
 
             out.append(Declared("motion_assembly" + sfx, "infeasible",
@@ -741,12 +754,12 @@ class LinkageTask(Problem):
 
             def mu_min(ctx: TaskContext, lp: _Loop = loop) -> Any:
                 bdmin, _ = ctx.bd_range(lp)
-                _, _, r3, r4 = self._loop_lengths(ctx, lp)
+                _, _, r3, r4 = ctx.loop_lengths(lp)
                 return self.mu_range[0] - _mu(r3, r4, bdmin)
 
             def mu_max(ctx: TaskContext, lp: _Loop = loop) -> Any:
                 _, bdmax = ctx.bd_range(lp)
-                _, _, r3, r4 = self._loop_lengths(ctx, lp)
+                _, _, r3, r4 = ctx.loop_lengths(lp)
                 return _mu(r3, r4, bdmax) - self.mu_range[1]
 
             out.append(Declared("transmission_min" + sfx, "infeasible",
@@ -868,7 +881,7 @@ class LinkageTask(Problem):
 
     def _loop_mu(self, ctx: TaskContext, loop: _Loop) -> tuple[float, float]:
         bdmin, bdmax = ctx.bd_range(loop)
-        _, _, r3, r4 = self._loop_lengths(ctx, loop)
+        _, _, r3, r4 = ctx.loop_lengths(loop)
         return float(_mu(r3, r4, bdmin)[0]), float(_mu(r3, r4, bdmax)[0])
 
     def cycle(self, x: ArrayLike, n_frames: int = 120) -> dict[str, Any]:
@@ -933,6 +946,14 @@ def diagonal_range(r1: Any, r2: Any, a: Any, total: Any) -> tuple[Any, Any]:
     bdmin = np.sqrt(np.maximum(q - 2.0 * r1 * r2 * cmax, 0.0))
     bdmax = np.sqrt(np.maximum(q - 2.0 * r1 * r2 * cmin, 0.0))
     return bdmin, bdmax
+
+
+def _column(v: Any, n: int) -> Any:
+    """A slot's values as an (n,) array: the column of an (n, 1) one, else ``v``
+    broadcast (the same values as ``np.broadcast_to(v, (n, 1))[:, 0]``, cheaper)."""
+    if type(v) is np.ndarray and v.shape == (n, 1):
+        return v[:, 0]
+    return np.broadcast_to(v, (n, 1))[:, 0]
 
 
 def _dist(motion: Any, a: str, b: str) -> Any:
