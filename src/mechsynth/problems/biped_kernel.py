@@ -509,16 +509,21 @@ def cranks_pass(ops, sr, sxy, const, ph, has, jidx, ridx, n_rad, n_joints, l11s,
         pen0 = np.empty((maxp, nc))
         pen1 = np.empty((maxp, nc))
         buf = (P, rad, aux, ex, ey, pen0, pen1)
-        stat = sxy[:, :, i0:i1]
-        cst = const[:, i0:i1]
-        phs = ph[i0:i1] if has else ph[0:1]
-        l11 = l11s[i0:i1]
-        l12 = l12s[i0:i1]
+        # the block's per-design inputs contiguous, like a compressed list's, and the
+        # counts below not compile-time constants: one compiled variant of
+        # _leg_motion and of the placement loop serves every call (about 25 s of
+        # compilation on first use otherwise, once a machine)
+        one = i1 - i0 - nc + 1
+        stat = np.ascontiguousarray(sxy[:, :, i0:i1])
+        cst = np.ascontiguousarray(const[:, i0:i1])
+        phs = np.ascontiguousarray(ph[i0:i1] if has else ph[0:1])
+        l11 = np.ascontiguousarray(l11s[i0:i1])
+        l12 = np.ascontiguousarray(l12s[i0:i1])
         # 1. the sampled turn (one input for every design): squared distances D, the best
         # sample by score and the closest one
         for j in range(M):
             q[j, 0] = grid[j]
-        _leg_at(prog, stat, cst, phs, q, M, 0, every, none, l11, l12, leg, buf)
+        _leg_at(prog, stat, cst, phs, q, M, i0 * 0, every, none, l11, l12, leg, buf)
         f_any = np.empty((nc, M), dtype=np.bool_)
         f_stance = np.empty((nc, M), dtype=np.bool_)
         D = np.empty((nc, m, M))
@@ -574,7 +579,7 @@ def cranks_pass(ops, sr, sxy, const, ph, has, jidx, ridx, n_rad, n_joints, l11s,
                 q[2 * m + k, c] = v0 + dl
                 q[3 * m + k, c] = T[c, k] - dl
                 q[4 * m + k, c] = T[c, k] + dl
-        _leg_at(prog, stat, cst, phs, q, 5 * m, 1, stance_rows, none, l11, l12, leg, buf)
+        _leg_at(prog, stat, cst, phs, q, 5 * m, one, stance_rows, none, l11, l12, leg, buf)
         fm = np.empty((nc, m))
         fp = np.empty((nc, m))
         edge = np.full((nc, m), np.nan)
@@ -615,7 +620,7 @@ def cranks_pass(ops, sr, sxy, const, ph, has, jidx, ridx, n_rad, n_joints, l11s,
                         q[k, c] = pn - dl
                         q[m + k, c] = pn
                         q[2 * m + k, c] = pn + dl
-            _leg_at(prog, stat, cst, phs, q, m if last else 3 * m, 1, stance_rows, none, l11,
+            _leg_at(prog, stat, cst, phs, q, m if last else 3 * m, one, stance_rows, none, l11,
                     l12, leg, buf)
             for c in range(nc):
                 i = i0 + c
@@ -668,7 +673,8 @@ def cranks_pass(ops, sr, sxy, const, ph, has, jidx, ridx, n_rad, n_joints, l11s,
                     qg[0, u] = TA[u] + (-dl)
                     qg[1, u] = TA[u] + 0.0
                     qg[2, u] = TA[u] + dl
-                _leg_at(prog, stat_g, cst_g, ph_g, qg, 3, 1, none, st_g, l11_g, l12_g, leg, bufg)
+                _leg_at(prog, stat_g, cst_g, ph_g, qg, 3 * one, one, none, st_g, l11_g, l12_g,
+                        leg, bufg)
                 for u in range(w):
                     i = i0 + cd[u]
                     k = ck[u]
@@ -682,7 +688,7 @@ def cranks_pass(ops, sr, sxy, const, ph, has, jidx, ridx, n_rad, n_joints, l11s,
                     TA[u] = TA[u] + _clip(st, h)
             for u in range(w):
                 qg[0, u] = TA[u]
-            _leg_at(prog, stat_g, cst_g, ph_g, qg, 1, 1, none, st_g, l11_g, l12_g, leg, bufg)
+            _leg_at(prog, stat_g, cst_g, ph_g, qg, one, one, none, st_g, l11_g, l12_g, leg, bufg)
             for u in range(w):
                 c = cd[u]
                 i = i0 + c
@@ -762,7 +768,7 @@ def cranks_pass(ops, sr, sxy, const, ph, has, jidx, ridx, n_rad, n_joints, l11s,
                 for r in range(K):
                     for u in range(w):
                         qg[r, u] = clo[u] + (chi[u] - clo[u]) * frac[r]
-                _leg_at(prog, stat_g, cst_g, ph_g, qg, K, 1, none, st_g, l11_g, l12_g, leg, bufg)
+                _leg_at(prog, stat_g, cst_g, ph_g, qg, K, one, none, st_g, l11_g, l12_g, leg, bufg)
                 for u in range(w):
                     i = i0 + cd[u]
                     k = ck[u]
@@ -780,7 +786,7 @@ def cranks_pass(ops, sr, sxy, const, ph, has, jidx, ridx, n_rad, n_joints, l11s,
                     clo[u] = new_lo
             for u in range(w):
                 qg[0, u] = clo[u]
-            _leg_at(prog, stat_g, cst_g, ph_g, qg, 1, 1, none, st_g, l11_g, l12_g, leg, bufg)
+            _leg_at(prog, stat_g, cst_g, ph_g, qg, one, one, none, st_g, l11_g, l12_g, leg, bufg)
             for u in range(w):  # in group order: the groups' acceptances are sequential
                 c = cd[u]
                 i = i0 + c
