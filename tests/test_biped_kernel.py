@@ -61,10 +61,14 @@ def test_compiled_equals_numpy(signs: dict | None, n: int) -> None:
             f"{name}: {np.sum(~((u == v) | (np.isnan(u) & np.isnan(v))))} elements differ")
 
 
-def test_flat_triangles_and_other_samples() -> None:
+@pytest.mark.parametrize("settings", [
+    {"crank_samples": 40, "morphology_floor": -0.27},
+    {"n_stance": 5, "n_swing": 4, "crank_samples": 9, "step_length": 0.1},
+], ids=["40-samples", "9-points"])
+def test_flat_triangles_and_other_settings(settings: dict) -> None:
     """The flat-triangle rows go through the frame-point program (as in numpy), and the
-    pass follows the problem's sample count and morphology floor."""
-    p = BipedProblem(cranks="solved", crank_samples=40, morphology_floor=-0.27)
+    pass follows the problem's sample count, gait points and morphology floor."""
+    p = BipedProblem(cranks="solved", **settings)
     X = _designs(p, 60, seed=3)
     assert p.leg.bind(X[:, :16]).instructions()[2] is not None  # some flat rows
     a = _solved(p, X, "numpy")
