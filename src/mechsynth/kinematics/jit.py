@@ -28,8 +28,9 @@ of its cached code cost about 0.6 s per process (the first compilation on a
 machine about 2 s), more than a short run's whole kinematics, so a process
 places with numpy until it has placed :data:`AUTO_AFTER` joint positions, then
 with the compiled loop, counted per compiled kernel (:func:`use_compiled`: the
-knee's fused pass, :mod:`~mechsynth.problems.knee_kernel`, has its own count, so
-a knee run never loads the placement loop for its few report calls).
+knee's fused pass, :mod:`~mechsynth.problems.knee_kernel`, and the biped's crank
+and context passes, :mod:`~mechsynth.problems.biped_kernel`, have their own counts,
+so a knee run never loads the placement loop for its few report calls).
 ``MECHSYNTH_BACKEND=numba`` or ``numpy`` (or
 :func:`set_backend`) forces one; without numba installed it is always numpy.
 

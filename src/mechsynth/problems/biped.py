@@ -606,6 +606,9 @@ class BipedProblem(Problem):
            closer are sectioned four times at eight points (to h/6561), keeping
            the feasible end.
 
+        Under the compiled backend the same steps run per design in one compiled pass
+        (:mod:`~mechsynth.problems.biped_kernel`), giving the same angles to the bit.
+
         Measured against a 0.05° scan (``tests/test_biped_cranks.py``): on
         designs whose points all lie within 5 cm of their targets, over 99 % of
         the points are within 0.02 mm of the scan's closest feasible angle and
