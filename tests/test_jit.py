@@ -282,11 +282,12 @@ def test_results_record_what_placed_the_joints() -> None:
     assert "kinematics" in RunResult.__dataclass_fields__["environment"].default_factory()
 
 
-@pytest.mark.parametrize("name", ["fourbar", "stephenson3"])
+@pytest.mark.parametrize("name", ["fourbar", "stephenson3", "jansen", "slider_crank"])
 @pytest.mark.parametrize("closed,direction", [(True, "either"), (False, "cw"), (True, "ccw")])
 def test_compiled_ordered_assignment_equals_numpy(name: str, closed: bool, direction: str) -> None:
-    """solve_ordered_inputs' monotone assignment (jit_ordered): the same inputs, directions
-    and distances to the bit, on designs that assemble, that do not, and noisy targets."""
+    """solve_ordered_inputs' monotone assignment and Newton steps (jit_ordered): the same
+    inputs, directions and distances to the bit, on designs that assemble, that do not,
+    and noisy targets."""
     from mechsynth.kinematics.solve import solve_ordered_inputs
 
     prog = _program(name)
@@ -296,16 +297,18 @@ def test_compiled_ordered_assignment_equals_numpy(name: str, closed: bool, direc
     m0 = prog(x, np.linspace(0, 2 * np.pi, 11, endpoint=False))
     z = m0.point(prog.tracked[0])[0] + 0.02 * (rng.standard_normal(11)
                                                 + 1j * rng.standard_normal(11))
-    out = {}
-    for backend in ("numpy", "numba"):
-        jit.set_backend(backend)
-        out[backend] = solve_ordered_inputs(prog, X, prog.tracked[0], z, closed=closed,
-                                            direction=direction)
-    a, b = out["numpy"], out["numba"]
-    np.testing.assert_array_equal(b.inputs, a.inputs)
-    np.testing.assert_array_equal(b.direction, a.direction)
-    np.testing.assert_array_equal(b.d2, a.d2)
-    assert np.isfinite(a.d2).any() and not np.isfinite(a.d2).all()
+    for rows in (slice(None), slice(0, 1), slice(5, 8)):  # the Newton steps stop per population
+        out = {}
+        for backend in ("numpy", "numba"):
+            jit.set_backend(backend)
+            out[backend] = solve_ordered_inputs(prog, X[rows], prog.tracked[0], z, closed=closed,
+                                                direction=direction)
+        a, b = out["numpy"], out["numba"]
+        np.testing.assert_array_equal(b.inputs, a.inputs)
+        np.testing.assert_array_equal(b.direction, a.direction)
+        np.testing.assert_array_equal(b.d2, a.d2)
+        if rows == slice(None):
+            assert np.isfinite(a.d2).any() and not np.isfinite(a.d2).all()
 
 
 def test_a_bad_thread_count_is_reported_with_the_mode(monkeypatch) -> None:

@@ -18,12 +18,14 @@ use_compiled`).
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numpy.typing import NDArray
 
 from . import jit
 
-__all__ = ["ordered_assignment"]
+__all__ = ["NEWTON_CHUNK", "ordered_assignment", "ordered_newton"]
 
 
 def ordered_assignment(px: NDArray[np.float64], py: NDArray[np.float64],
@@ -142,3 +144,144 @@ def _assign_loop(px, py, tx, ty, cand, dirs, grid, h, best_cost, best_T,
                 for k in range(m):
                     best_T[i, k] = start + sh * wk[k]
                 best_dir[i] = s
+
+
+#: designs per block of the compiled Newton steps (their placements in one call)
+NEWTON_CHUNK = 64
+
+
+def ordered_newton(bound: Any, point: str, T: NDArray[np.float64], tx: NDArray[np.float64],
+                   ty: NDArray[np.float64], deltas: list[float], h: float
+                   ) -> NDArray[np.float64] | None:
+    """The Newton steps of :func:`~mechsynth.kinematics.solve.solve_ordered_inputs` in
+    one compiled loop, or None where the program is not one the loop places.
+
+    For each finite-difference step ``dl`` of ``deltas`` in turn: the squared distance
+    of the tracked point to its target at ``T − dl``, ``T``, ``T + dl``; a Newton step
+    (within ``±h``) where all three are finite and the curvature positive; the step
+    kept where the distance there is lower.  As in numpy, the steps stop for every
+    design once no (design, target) pair of the population has a step.  The designs'
+    placements are the description's compiled loop (:func:`~mechsynth.kinematics.
+    jit._place_loop`), blocks of :data:`NEWTON_CHUNK` designs a call, every operation
+    the numpy path's in its order, so ``T`` comes back the same to the bit.
+
+    Parameters
+    ----------
+    bound : BoundProgram
+        The designs, bound (``program.bind(X)``).
+    point : str
+        The tracked joint.
+    T : float64 (n, m)
+        The inputs of the assignment (not modified).
+    tx, ty : float64 (m,)
+        The targets.
+    deltas : list of float
+        The finite-difference steps, in order.
+    h : float
+        The sample step (a Newton step's bound).
+    """
+    prog = bound.program
+    if type(bound).__name__ != "BoundProgram" or point not in prog.joints:
+        return None  # pragma: no cover - other program protocols keep the numpy steps
+    tab, sxy, const, phase = bound.instructions()
+    serial = _newton_kernel()
+    out = np.array(T, dtype=float, order="C")
+    serial(tab.ops, tab.static_rows, np.ascontiguousarray(sxy), np.ascontiguousarray(const),
+           np.zeros(1) if phase is None else np.ascontiguousarray(phase), phase is not None,
+           tab.n_rad, tab.n_aux, len(prog.joints), prog.joints.index(point),
+           np.ascontiguousarray(tx, dtype=float), np.ascontiguousarray(ty, dtype=float),
+           np.asarray(deltas, dtype=float), float(h), NEWTON_CHUNK, out)
+    return out
+
+
+def _newton_kernel() -> Any:
+    """The serial compiled :func:`_newton_loop`, its callees compiled first."""
+    global _place, _d2
+    if _place is jit._place_loop:
+        _place = jit.callee(jit._place_loop)
+        _d2 = jit.callee(_d2_at)
+    return jit.compiled(_newton_loop)[0]
+
+
+def _d2_at(x, y, tx, ty):  # pragma: no cover - compiled
+    """``solve._d2`` of one element: ``(x − tx)² + (y − ty)²``, inf where not finite."""
+    d = x - tx
+    d = d * d
+    e = y - ty
+    d = d + e * e
+    if not np.isfinite(d):
+        d = np.inf
+    return d
+
+
+def _newton_loop(ops, sr, sxy, const, ph, has, n_rad, n_aux, n_joints, jt, tx, ty, deltas,
+                 h, chunk, T):  # pragma: no cover - compiled
+    """The compiled Newton steps (see :func:`ordered_newton`); updates ``T`` (n, m)."""
+    n, m = T.shape
+    one = n - n + 1  # the inputs per design (ci = 1), not a compile-time literal
+    P = np.empty((n_joints, 2, 3 * m, chunk))
+    rad = np.empty((n_rad, 3 * m, chunk))
+    aux = np.empty((n_aux, 2, 3 * m, chunk))
+    q = np.empty((3 * m, chunk))
+    for it in range(deltas.shape[0]):
+        dl = deltas[it]
+        # the derivatives at T: one pass over every design, then whether any step exists
+        anyok = False
+        steps = np.empty((n, m))
+        oks = np.empty((n, m), dtype=np.bool_)
+        f0s = np.empty((n, m))
+        for i0 in range(0, n, chunk):
+            i1 = min(n, i0 + chunk)
+            nc = i1 - i0
+            for k in range(m):
+                for c in range(nc):
+                    t = T[i0 + c, k]
+                    q[k, c] = t - dl
+                    q[m + k, c] = t
+                    q[2 * m + k, c] = t + dl
+            _place(ops, sr, np.ascontiguousarray(sxy[:, :, i0:i1]),
+                   np.ascontiguousarray(const[:, i0:i1]), q[:, :nc], one,
+                   np.ascontiguousarray(ph[i0:i1] if has else ph[0:1]), has,
+                   P[:, :, :, :nc], rad[:, :, :nc], aux[:, :, :, :nc], 256)
+            for k in range(m):
+                for c in range(nc):
+                    fm = _d2(P[jt, 0, k, c], P[jt, 1, k, c], tx[k], ty[k])
+                    fc = _d2(P[jt, 0, m + k, c], P[jt, 1, m + k, c], tx[k], ty[k])
+                    fp = _d2(P[jt, 0, 2 * m + k, c], P[jt, 1, 2 * m + k, c], tx[k], ty[k])
+                    ok = np.isfinite(fm) and np.isfinite(fc) and np.isfinite(fp)
+                    g2 = (fm - 2.0 * fc + fp) / (dl * dl)
+                    ok = ok and (g2 > 0.0) and np.isfinite(g2)
+                    g1 = (fp - fm) / (2.0 * dl)
+                    st = -g1 / g2 if ok else 0.0
+                    if st < -h:
+                        st = -h
+                    elif st > h:
+                        st = h
+                    steps[i0 + c, k] = st
+                    oks[i0 + c, k] = ok
+                    f0s[i0 + c, k] = fc
+                    anyok = anyok or ok
+        if not anyok:
+            break
+        # the steps taken where the distance there is lower
+        for i0 in range(0, n, chunk):
+            i1 = min(n, i0 + chunk)
+            nc = i1 - i0
+            for k in range(m):
+                for c in range(nc):
+                    q[k, c] = T[i0 + c, k] + steps[i0 + c, k]
+            _place(ops, sr, np.ascontiguousarray(sxy[:, :, i0:i1]),
+                   np.ascontiguousarray(const[:, i0:i1]), q[:m, :nc], one,
+                   np.ascontiguousarray(ph[i0:i1] if has else ph[0:1]), has,
+                   P[:, :, :m, :nc], rad[:, :m, :nc], aux[:, :, :m, :nc], 256)
+            for k in range(m):
+                for c in range(nc):
+                    i = i0 + c
+                    q0 = _d2(P[jt, 0, k, c], P[jt, 1, k, c], tx[k], ty[k])
+                    if oks[i, k] and q0 < f0s[i, k]:
+                        T[i, k] = q[k, c]
+
+
+#: the kernel's callees (the placement loop, the squared distance), compiled first
+_place: Any = jit._place_loop
+_d2: Any = _d2_at

@@ -664,7 +664,14 @@ def solve_ordered_inputs(
         tx, ty = np.broadcast_to(z.real, (n, m)), np.broadcast_to(z.imag, (n, m))
         # Newton steps: ``newton`` at ``delta``, then two at delta/100 (the central
         # difference's bias ∝ delta² would hold the squared distance near 1e-18)
-        for dl in [float(delta)] * int(newton) + ([float(delta) * 1e-2] * 2 if newton else []):
+        deltas = [float(delta)] * int(newton) + ([float(delta) * 1e-2] * 2 if newton else [])
+        if compiled and deltas:  # the same steps in one compiled loop, to the bit
+            from .jit_ordered import ordered_newton
+
+            got = ordered_newton(bound, point, T, z.real, z.imag, deltas, h)
+            if got is not None:
+                T, deltas = got, []
+        for dl in deltas:
             mt = bound(np.hstack([T - dl, T, T + dl]))
             P3 = _d2(mt.x[point], mt.y[point], np.tile(tx, 3), np.tile(ty, 3))
             fm, f0, fp = P3[:, :m], P3[:, m:2 * m], P3[:, 2 * m:]
