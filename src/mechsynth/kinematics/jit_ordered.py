@@ -180,9 +180,11 @@ def ordered_newton(bound: Any, point: str, T: NDArray[np.float64], tx: NDArray[n
     h : float
         The sample step (a Newton step's bound).
     """
-    prog = bound.program
-    if type(bound).__name__ != "BoundProgram" or point not in prog.joints:
+    from .compile import BoundProgram
+
+    if not isinstance(bound, BoundProgram) or point not in bound.program.joints:
         return None  # pragma: no cover - other program protocols keep the numpy steps
+    prog = bound.program
     tab, sxy, const, phase = bound.instructions()
     serial = _newton_kernel()
     out = np.array(T, dtype=float, order="C")
