@@ -16,7 +16,10 @@ Each figure is measured under both kinematics backends in the same run
 (``--backend both``, the default where numba is installed:
 ``mechsynth.kinematics.jit``; they give the same results to the bit), with the
 ratio numba / numpy (on the knee the numba figure is the compiled population pass,
-``mechsynth.problems.knee_kernel``).  Run by hand:  python benchmarks/bench_problems.py [--runs]
+``mechsynth.problems.knee_kernel``; on the biped the compiled crank search and
+context passes, ``mechsynth.problems.biped_kernel``; ``benchmarks/bench_biped_cranks.py``
+measures the solved cranks on a near-feasible population too, against a baseline
+tree).  Run by hand:  python benchmarks/bench_problems.py [--runs]
 [--backend numpy|numba|both]
 """
 
