@@ -29,7 +29,17 @@ __all__ = [
 
 
 class OptProblem(Protocol):
-    """The minimal view of a problem an algorithm may use."""
+    """The minimal view of a problem an algorithm may use.
+
+    Optional methods an algorithm may read with ``getattr`` (the protocol stays
+    minimal): ``periodic`` and ``strata`` (masks and indices of the variables),
+    ``initial_designs()``, ``evaluate_residuals(X)`` (a sum-of-squares objective's
+    residuals, for a least-squares polish) and ``search_view()``: None, or an
+    object with the same ``lower``/``upper``/``evaluate`` over fewer variables
+    (plus ``project(X)`` of full designs and ``lift(X)`` back to full designs)
+    that a population search may search instead, polishing the lifted designs
+    in the full problem (:mod:`mechsynth.problems.timing_view`).
+    """
 
     @property
     def lower(self) -> NDArray[np.float64]: ...

@@ -97,6 +97,24 @@ sectors (3.3e5 evaluations, ``benchmarks/bench_quality.py --only biped``,
 seeds 0–9) every seed ended in the deep basin: best J = 1.47e-7, median
 5.4e-7, worst 1.25e-5, 43–51 s a run.
 
+Search views.  A problem may offer ``search_view()`` (read with ``getattr``):
+None, or the same problem over fewer variables, with ``project`` and ``lift``
+between the two (:mod:`mechsynth.problems.timing_view`: a path with free timing
+seen over its dimensions alone, the inputs at the targets solved in order per
+design).  With ``search_view=True`` (default) the runs search the view; half the
+polish budget then polishes every run's best in the view, and the other half,
+after the bests and the last population are lifted and evaluated by the full
+problem, polishes the lifted bests in the full problem, where a least-squares
+polish refines dimensions and timing together and reaches a zero residual to
+round-off.  The result, its design and its population are the full problem's.
+The default budget is then :data:`VIEW_EVALS_PER_VARIABLE` (15,000) per
+variable of the view and the polish share :data:`VIEW_POLISH_SHARE` (0.3):
+a view's evaluation samples a crank turn, about four times a plain one's cost.
+Measured with ``benchmarks/bench_reliability.py`` (README, "Reliability";
+nine free-timing problems, 10 seeds each): 42 successes of 90 against 33 with
+the full search; a four-bar's cusp 3/10 against 1/10, a Stephenson III's own
+curve 4/10 against 1/10; every four-bar run 11–14 s against 15–79 s.
+
 Polish.  With ``polish=True`` the last ``polish_share`` of the budget goes to
 :func:`~mechsynth.algorithms.polish.polish` (SLSQP) from the best point; the
 polished point is kept only if it is strictly better under the rule, so it is
@@ -169,13 +187,21 @@ from .lshade_step import trials
 from .polish import POLISH_METHODS, PolishResult, polish
 from .selection import RULES, EpsilonRule, Rule, get_rule
 
-__all__ = ["DEFAULT_EVALS_PER_VARIABLE", "EPSILON_DEFAULTS", "SECTOR_REFINE_SHARE", "LShade"]
+__all__ = ["DEFAULT_EVALS_PER_VARIABLE", "EPSILON_DEFAULTS", "SECTOR_REFINE_SHARE",
+           "VIEW_EVALS_PER_VARIABLE", "LShade"]
 
 VARIANTS = ("jso", "lshade")
 
 #: default budget: evaluations per design variable (when neither max_evaluations nor
 #: max_time is given); see "Budget and clock" in the module docstring.
 DEFAULT_EVALS_PER_VARIABLE = 50_000
+#: default budget per variable of a problem's search view (see "Search views"): a
+#: view's evaluation solves inputs over a sampled turn, several times a plain one's
+#: cost, on fewer variables.
+VIEW_EVALS_PER_VARIABLE = 15_000
+#: default polish share, and that of a run searching a view ("Search views")
+POLISH_SHARE = 0.1
+VIEW_POLISH_SHARE = 0.3
 #: a run's budget caps the default ``N_init`` at budget / this (~100 generations).
 MIN_INIT_GENERATIONS = 50
 #: ε-rule settings that differ from :class:`~mechsynth.algorithms.selection.EpsilonRule`'s
@@ -414,8 +440,10 @@ class LShade(Algorithm):
         unaffected.  See "Stratified restarts".
     polish : bool
         Polish the best point with SLSQP at the end.
-    polish_share : float
-        Share of the budget (evaluations, or time) reserved for the polish.
+    polish_share : float, optional
+        Share of the budget (evaluations, or time) reserved for the polish
+        (default 0.1, :data:`POLISH_SHARE`; 0.3, :data:`VIEW_POLISH_SHARE`, when
+        searching a view, see "Search views").
     polish_gradients : int
         With an evaluation budget, the polish gets at least this many finite-
         difference gradients' worth of evaluations, up to half the budget (see
@@ -433,6 +461,11 @@ class LShade(Algorithm):
         budget equally; the best result is kept.  With a least-squares polish
         (a problem offering residuals) a run ending near a zero-residual basin
         is finished off even when another run's best looked better.
+    search_view : bool
+        Search the problem's ``search_view()`` where it offers one (a path with
+        free timing: its dimensions alone, the inputs solved in order) and polish
+        the lifted designs in the full problem; False searches the full problem.
+        See "Search views".
     termination : Termination or mapping, optional
         Alternative way to give the stops; combined with the keyword ones as
         "whichever comes first".
@@ -464,11 +497,12 @@ class LShade(Algorithm):
         refine_share: float | None = None,
         sectors: int = 4,
         polish: bool = True,
-        polish_share: float = 0.1,
+        polish_share: float | None = None,
         polish_gradients: int = 200,
         polish_method: Literal["SLSQP", "trust-constr"] = "SLSQP",
         polish_central: bool = True,
         polish_runs: int = 1,
+        search_view: bool = True,
         termination: Termination | Mapping[str, Any] | None = None,
     ) -> None:
         if isinstance(rule, Rule):
@@ -519,7 +553,7 @@ class LShade(Algorithm):
         _check_int("sectors", sectors, 1)
         if not isinstance(polish, bool):
             raise ValueError(f"lshade: polish must be True or False, got {polish!r}")
-        _check_float("polish_share", polish_share, 0.0, 0.9)
+        _check_float("polish_share", polish_share, 0.0, 0.9, allow_none=True)
         _check_int("polish_gradients", polish_gradients, 0)
         if polish_method not in POLISH_METHODS:
             raise ValueError(
@@ -552,13 +586,16 @@ class LShade(Algorithm):
         self.refine_share = None if refine_share is None else float(refine_share)
         self.sectors = int(sectors)
         self.polish = polish
-        self.polish_share = float(polish_share)
+        self.polish_share = None if polish_share is None else float(polish_share)
         self.polish_gradients = int(polish_gradients)
         self.polish_method = polish_method
         self.polish_central = bool(polish_central)
         if polish_runs != "auto":
             _check_int("polish_runs", polish_runs, 1)
         self.polish_runs: int | str = "auto" if polish_runs == "auto" else int(polish_runs)
+        if not isinstance(search_view, bool | np.bool_):
+            raise ValueError(f"lshade: search_view must be true or false, got {search_view!r}")
+        self.search_view = bool(search_view)
 
     # ---------------------------------------------------------------- settings
     def settings(self) -> dict[str, Any]:
@@ -595,6 +632,7 @@ class LShade(Algorithm):
             "polish_method": self.polish_method,
             "polish_central": self.polish_central,
             "polish_runs": self.polish_runs,
+            "search_view": self.search_view,
         }
 
     def _new_rule(self) -> Rule:
@@ -630,6 +668,15 @@ class LShade(Algorithm):
         to be good starts, e.g. an exact solution through some of the targets)
         seeds the population with them; otherwise the run is unchanged.
         """
+        full = problem  # what the polish refines and the result describes
+        view: Any = None
+        if self.search_view and callable(getattr(problem, "search_view", None)):
+            view = problem.search_view()  # type: ignore[attr-defined]
+        if view is not None:
+            full_dim = np.size(full.lower)
+            if x0 is not None and np.shape(np.atleast_2d(x0))[1] == full_dim:
+                x0 = view.project(x0)  # a warm start of the full problem, on the view's columns
+            problem = view
         lo = np.asarray(problem.lower, dtype=float).reshape(-1)
         hi = np.asarray(problem.upper, dtype=float).reshape(-1)
         if lo.shape != hi.shape or lo.size == 0:
@@ -650,12 +697,17 @@ class LShade(Algorithm):
 
         total = self.max_evaluations
         if total is None and self.max_time is None:
-            total = DEFAULT_EVALS_PER_VARIABLE * dim
+            rate = DEFAULT_EVALS_PER_VARIABLE if view is None else VIEW_EVALS_PER_VARIABLE
+            total = rate * dim
         time_driven = total is None
-        share = self.polish_share if self.polish else 0.0
+        share = self.polish_share
+        if share is None:
+            share = POLISH_SHARE if view is None else VIEW_POLISH_SHARE
+        share = share if self.polish else 0.0
         polish_evals = None if total is None else round(share * total)
         if polish_evals is not None and self.polish:
-            per_gradient = 2 * dim + 1 if self.polish_central else dim + 1
+            pdim = full_dim if view is not None else dim  # the polish's variables
+            per_gradient = 2 * pdim + 1 if self.polish_central else pdim + 1
             floor = min(total // 2, self.polish_gradients * per_gradient)
             if floor >= _MIN_POLISH_GRADIENTS * per_gradient:  # else it cannot converge anyway
                 polish_evals = max(polish_evals, floor)
@@ -796,49 +848,42 @@ class LShade(Algorithm):
         x_best, ev_best = judge_best
 
         polish_info: dict[str, Any] | None = None
-        stopped_by_user = tracker.message == "stopped by callback"
-        if self.polish and not stopped_by_user:
+        view_info: dict[str, Any] | None = None
+        do_polish = self.polish and tracker.message != "stopped by callback"
+        n_starts = restarts + 1 if self.polish_runs == "auto" else int(self.polish_runs)
+        view_polish: list[PolishResult] | None = None
+        if view is not None:
+            if do_polish:  # half the polish in the view, from every run's best
+                p_evals = None if total is None else (total - tracker.nfev) // 2
+                p_time = None if self.max_time is None else (self.max_time
+                                                             - tracker.elapsed()) / 2
+                starts = self._polish_starts(judge, (x_best, ev_best), run_bests, n_starts)
+                x_best, ev_best, view_polish = self._polish_stage(
+                    problem, starts, p_evals, p_time, judge, tracker, callback, dim,
+                    (x_best, ev_best))
+                run_bests = [(r.x, r.evaluation) for r in view_polish] + run_bests
+            # from here on, the full problem's designs
+            x_best, ev_best, run_bests, last_pop = self._lift(
+                view, full, tracker, judge, (x_best, ev_best), run_bests, last_pop)
+            problem, dim = full, full_dim
+            view_info = {"variables": list(view.variables), "dim": int(view.dim),
+                         "lifted": len(run_bests) + 1 + int(last_pop[0].shape[0])}
+        if do_polish:
             p_evals = None if total is None else total - tracker.nfev
             p_time = None if self.max_time is None else self.max_time - tracker.elapsed()
             # the starts: the best point, then the best of other runs (distinct, best first)
-            starts = [(x_best, ev_best)]
-            n_starts = restarts + 1 if self.polish_runs == "auto" else int(self.polish_runs)
-            if n_starts > 1:
-                for cx, cev in self._refine_seeds_pairs(judge, run_bests):
-                    if len(starts) >= n_starts:
-                        break
-                    if not any(np.array_equal(cx, sx) for sx, _ in starts):
-                        starts.append((cx, cev))
-            results = []
-            for k, (sx, sev) in enumerate(starts):
-                left = None if p_evals is None else p_evals - sum(r.nfev for r in results)
-                share = None if left is None else left // (len(starts) - k)
-                if (share is not None and share <= dim + 1) or (p_time is not None
-                                                                and p_time <= 0):
-                    continue
-                pres: PolishResult = polish(
-                    problem,
-                    sx,
-                    max_evaluations=share,
-                    method=self.polish_method,
-                    central=self.polish_central,
-                    rule=judge,
-                    max_time=None if p_time is None else p_time / len(starts),
-                    start=sev,
-                    should_stop=tracker.poll if callback is not None else None,
-                )
-                tracker.nfev += pres.nfev
-                results.append(pres)
-                if _beats(judge, pres.evaluation, ev_best):
-                    x_best, ev_best = pres.x.copy(), pres.evaluation
-                    if bool(ev_best.feasible[0]):
-                        tracker.best_feasible = min(tracker.best_feasible, float(ev_best.f[0]))
+            starts = self._polish_starts(judge, (x_best, ev_best), run_bests, n_starts)
+            x_best, ev_best, results = self._polish_stage(
+                problem, starts, p_evals, p_time, judge, tracker, callback, dim,
+                (x_best, ev_best))
             if not results:
                 polish_info = {"skipped": "no budget left"}
             else:
                 polish_info = results[0].summary()
                 if len(results) > 1:
                     polish_info["starts"] = [r.summary() for r in results]
+            if view_polish is not None:
+                polish_info["in_view"] = [r.summary() for r in view_polish]
 
         X, ev = last_pop
         return OptimizeResult(
@@ -866,8 +911,97 @@ class LShade(Algorithm):
                 "stratify_note": stratify_note,
                 "time_driven": time_driven,
                 "budget": total,
+                "search_view": view_info,
+                "polish_share": share,
             },
         )
+
+    def _polish_starts(
+        self,
+        judge: Rule,
+        best: tuple[NDArray[np.float64], Evaluation],
+        run_bests: list[tuple[NDArray[np.float64], Evaluation]],
+        n_starts: int,
+    ) -> list[tuple[NDArray[np.float64], Evaluation]]:
+        """The polish's starts: the best point, then the best of other runs (distinct,
+        best first), ``n_starts`` at most."""
+        starts = [best]
+        if n_starts > 1:
+            for cx, cev in self._refine_seeds_pairs(judge, run_bests):
+                if len(starts) >= n_starts:
+                    break
+                if not any(np.array_equal(cx, sx) for sx, _ in starts):
+                    starts.append((cx, cev))
+        return starts
+
+    def _polish_stage(
+        self,
+        problem: Any,
+        starts: list[tuple[NDArray[np.float64], Evaluation]],
+        p_evals: int | None,
+        p_time: float | None,
+        judge: Rule,
+        tracker: Tracker,
+        callback: Callback | None,
+        dim: int,
+        best: tuple[NDArray[np.float64], Evaluation],
+    ) -> tuple[NDArray[np.float64], Evaluation, list[PolishResult]]:
+        """Polish each start on an equal share of ``p_evals`` (or of ``p_time``); the
+        best point by ``judge`` (``best`` or better) and the polish results."""
+        x_best, ev_best = best
+        results: list[PolishResult] = []
+        for k, (sx, sev) in enumerate(starts):
+            left = None if p_evals is None else p_evals - sum(r.nfev for r in results)
+            share = None if left is None else left // (len(starts) - k)
+            if (share is not None and share <= dim + 1) or (p_time is not None
+                                                            and p_time <= 0):
+                continue
+            pres: PolishResult = polish(
+                problem,
+                sx,
+                max_evaluations=share,
+                method=self.polish_method,
+                central=self.polish_central,
+                rule=judge,
+                max_time=None if p_time is None else p_time / len(starts),
+                start=sev,
+                should_stop=tracker.poll if callback is not None else None,
+            )
+            tracker.nfev += pres.nfev
+            results.append(pres)
+            if _beats(judge, pres.evaluation, ev_best):
+                x_best, ev_best = pres.x.copy(), pres.evaluation
+                if bool(ev_best.feasible[0]):
+                    tracker.best_feasible = min(tracker.best_feasible, float(ev_best.f[0]))
+        return x_best, ev_best, results
+
+    @staticmethod
+    def _lift(
+        view: Any,
+        full: OptProblem,
+        tracker: Tracker,
+        judge: Rule,
+        best: tuple[NDArray[np.float64], Evaluation],
+        run_bests: list[tuple[NDArray[np.float64], Evaluation]],
+        last_pop: tuple[NDArray[np.float64], Evaluation],
+    ) -> tuple[NDArray[np.float64], Evaluation,
+               list[tuple[NDArray[np.float64], Evaluation]],
+               tuple[NDArray[np.float64], Evaluation]]:
+        """The search's best, the runs' bests and the last population as full designs
+        (``view.lift``), evaluated by the full problem (counted); the best re-judged
+        there (the lift changes the objective by round-off only)."""
+        X = np.concatenate([best[0][None, :], np.stack([x for x, _ in run_bests]),
+                            last_pop[0]])
+        L = view.lift(X)
+        ev = tracker.evaluate(full, L)
+        k = 1 + len(run_bests)
+        lifted = [(L[i], ev.take(np.array([i]))) for i in range(k)]
+        x_best, ev_best = lifted[0]
+        for cx, cev in lifted[1:]:
+            if _beats(judge, cev, ev_best):
+                x_best, ev_best = cx, cev
+        return (x_best.copy(), ev_best, lifted[1:],
+                (L[k:], ev.take(np.arange(k, L.shape[0]))))
 
     @staticmethod
     def _refine_seeds(

@@ -55,6 +55,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..kinematics.linkage import RRP, RRR, Crank, Ground, GroundPolar, Linkage, Rigid
+from ..kinematics.solve import input_grid
 from .report import DesignReport, PointPair, constraint_rows
 from .task import (
     CONSTRAINT_SWITCHES,
@@ -69,6 +70,7 @@ from .task import (
     segments,
 )
 from .timing import TWO_PI
+from .timing_view import OrderedTimingView
 
 #: what the targets are matched up to (module docstring, "Shape matching").
 MATCHES = ("points", "shape", "shape+scale")
@@ -219,12 +221,36 @@ class PathProblem(LinkageTask):
             size = abs(complex(np.ptp(z.real), np.ptp(z.imag)))
             fixed = frame_normalisation(base, size if match == "shape" else None)
 
+        self._view: OrderedTimingView | bool | None = None  # search_view(), built on first use
         self._setup_task(
             n_rows=rows.size, scale_points=self.targets, linkage=linkage, tracked=tracked,
             timing=timing, circuit=circuit, direction=direction,
             crank_variables=crank_variables, constraints=constraints,
             transmission=transmission, bounds=bounds, curve_samples=curve_samples,
             motion_samples=motion_samples, fixed=fixed)
+
+    def search_view(self) -> OrderedTimingView | None:
+        """The problem searched over its dimensions alone, inputs solved in order, or None.
+
+        Offered for free timing encoded as ``increments`` (the default; ``angles``
+        reads the direction of rotation from the angles, as the shorter way round,
+        which solved inputs need not take), matched as points, on a crank that
+        turns fully, with no bounds set on the timing variables (a bound on an input
+        angle is a choice the solved inputs would not honour); see
+        :mod:`~mechsynth.problems.timing_view`.  Built once.
+        """
+        if self._view is False:
+            return None
+        if self._view is None:
+            self._view = False
+            timing_bounds = [k for k in self._bounds_in
+                             if k.startswith(("theta2", "dtheta2")) or k == "rotation"]
+            if (self.timing_mode == "free" and self.crank_variables == "increments"
+                    and self.match == "points" and not timing_bounds
+                    and input_grid(self.program, 8)[2]):
+                inner = PathProblem(**{**self.settings(), "crank_variables": "ordered"})
+                self._view = OrderedTimingView(self, inner)
+        return self._view or None
 
     def settings(self) -> dict[str, Any]:
         """JSON-able settings that rebuild this problem (targets as given)."""

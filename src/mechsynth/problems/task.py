@@ -216,6 +216,8 @@ class TaskContext:
     def __init__(self, prob: LinkageTask, X: NDArray[np.float64]) -> None:
         self.prob, self.X = prob, X
         self.Xp = X[:, prob._prog_idx]
+        #: the solved inputs' direction of rotation (n,) of ±1 (ordered inputs), else None
+        self.input_direction: NDArray[np.float64] | None = None
         if prob.timing.encoding == "ordered":
             from ..kinematics.solve import solve_ordered_inputs
 
@@ -223,6 +225,7 @@ class TaskContext:
                                      closed=prob.closed, direction=prob.direction)
             self.th = o.inputs
             self.motion = o.motion
+            self.input_direction = o.direction
         elif prob.timing.solved:
             from ..kinematics.solve import solve_inputs
 
@@ -232,7 +235,8 @@ class TaskContext:
         else:
             self.th = prob._input_angles(X, self.Xp)
             self.motion = prob.program(self.Xp, self.th)
-        self.direction, self.excess, self.total = prob.timing.motion(X, self.th)
+        self.direction, self.excess, self.total = prob.timing.motion(
+            X, self.th, self.input_direction)
         self._arc: Any = None
         self._loops: dict[str, tuple[Any, Any]] = {}
         self._lengths: dict[str, tuple[Any, Any, Any, Any]] = {}

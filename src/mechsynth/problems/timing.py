@@ -175,6 +175,30 @@ class Timing:
             return ["theta2_start"]
         return []
 
+    def encode(self, th: NDArray[np.float64], direction: NDArray[np.float64]
+               ) -> dict[str, NDArray[np.float64]]:
+        """Values of the free timing variables (``increments`` or ``angles``) that give
+        inputs ``th`` (n, N), monotone in ``direction`` (n,) of ±1: each variable's
+        column (n,).  :meth:`angles` of the result gives ``th`` back (to round-off of
+        the increments' running sum).
+        """
+        if self.mode != "free" or self.encoding not in ("increments", "angles"):
+            raise ValueError("encode: only free timing encoded as increments or angles has "
+                             "timing variables to encode")
+        th = np.asarray(th, dtype=float)
+        if self.encoding == "angles":
+            return {f"theta2_{k + 1}": th[:, k] for k in range(self.n)}
+        d = np.asarray(direction, dtype=float).reshape(-1)
+        if self.direction != "either":
+            d = np.full(th.shape[0], 1.0 if self.direction == "ccw" else -1.0)
+        out = {"theta2_1": th[:, 0]}
+        steps = np.maximum(d[:, None] * np.diff(th, axis=1), 0.0)
+        for k in range(1, self.n):
+            out[f"dtheta2_{k + 1}"] = steps[:, k - 1]
+        if self.direction == "either":
+            out["rotation"] = d
+        return out
+
     def bind(self, names: tuple[str, ...]) -> None:
         """Record the columns of the timing variables in the problem's design vector."""
         self._idx = {v: names.index(v) for v in self.variables()}
@@ -205,9 +229,15 @@ class Timing:
                  else self.start)
         return np.broadcast_to(start + self._offsets, (X.shape[0], self.n))
 
-    def motion(self, X: NDArray[np.float64], th: NDArray[np.float64]
+    def motion(self, X: NDArray[np.float64], th: NDArray[np.float64],
+               direction: NDArray[np.float64] | None = None
                ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-        """Direction (n, 1), order excess (n,) and signed total input travel (n,)."""
+        """Direction (n, 1), order excess (n,) and signed total input travel (n,).
+
+        ``direction`` (n,) of ±1, optional, is the direction of inputs ``th`` where
+        it is known (ordered inputs, monotone in it); otherwise free angles take the
+        direction of the shorter travel.
+        """
         n = X.shape[0]
         if self.mode != "free":
             span = self._offsets[-1]
@@ -227,6 +257,8 @@ class Timing:
             d = np.ones(n)
         elif self.direction == "cw":
             d = -np.ones(n)
+        elif direction is not None:
+            d = np.asarray(direction, dtype=float).reshape(-1)
         else:
             d = np.where(sp <= sn, 1.0, -1.0)
         travel = np.where(d > 0, sp, sn)
