@@ -101,19 +101,28 @@ Search views.  A problem may offer ``search_view()`` (read with ``getattr``):
 None, or the same problem over fewer variables, with ``project`` and ``lift``
 between the two (:mod:`mechsynth.problems.timing_view`: a path with free timing
 seen over its dimensions alone, the inputs at the targets solved in order per
-design).  With ``search_view=True`` (default) the runs search the view; half the
-polish budget then polishes every run's best in the view, and the other half,
-after the bests and the last population are lifted and evaluated by the full
-problem, polishes the lifted bests in the full problem, where a least-squares
-polish refines dimensions and timing together and reaches a zero residual to
-round-off.  The result, its design and its population are the full problem's.
-The default budget is then :data:`VIEW_EVALS_PER_VARIABLE` (15,000) per
-variable of the view and the polish share :data:`VIEW_POLISH_SHARE` (0.3):
-a view's evaluation samples a crank turn, about four times a plain one's cost.
-Measured with ``benchmarks/bench_reliability.py`` (README, "Reliability";
-nine free-timing problems, 10 seeds each): 42 successes of 90 against 33 with
-the full search; a four-bar's cusp 3/10 against 1/10, a Stephenson III's own
-curve 4/10 against 1/10; every four-bar run 11–14 s against 15–79 s.
+design).  With ``search_view=True`` (default) the runs search the view.  A share
+:data:`VIEW_POLISH_IN_VIEW` (0.3) of the polish budget then polishes every
+run's best in the view; the bests and the last population are lifted and
+evaluated by the full problem, and the rest polishes the lifted bests there,
+where a least-squares polish refines dimensions and timing together and
+reaches a zero residual to round-off; half of that rest
+(:data:`VIEW_FINISH_SHARE`) is kept back to polish the best of them once more,
+so a start in a zero-residual basin that converges only linearly (a cusp among
+the targets) gets it.  The result, its design and its population are the full
+problem's.  The default budget is then :data:`VIEW_EVALS_PER_VARIABLE`
+(15,000) per variable of the view and the polish share
+:data:`VIEW_POLISH_SHARE` (0.3): a view's evaluation samples a crank turn,
+about four times a plain one's cost.  Measured with
+``benchmarks/bench_reliability.py`` (README, "Reliability"; nine free-timing
+problems, 10 seeds each): 45 successes of 90 against 33 with the full search
+(a four-bar's cusp 5/10 against 1/10, a noisy closed path 7/10 against 0/10,
+a Stephenson III's own curve 3/10 against 1/10), every four-bar run 7–12 s
+against 15–79 s.  On the cusp and the noisy closed
+path (10 seeds each, successes cusp + noise) the view's share of the polish
+0.5 / 0.3 / 0.15 / 0 gave 4 + 6 / 5 + 7 / 6 + 5 / 1 + 2 with the finishing
+share 0.5, and 0.5 without it 3 + 4 (the cusp at a median 3e-16 against
+5e-20 with 0.3 and finishing).
 
 Polish.  With ``polish=True`` the last ``polish_share`` of the budget goes to
 :func:`~mechsynth.algorithms.polish.polish` (SLSQP) from the best point; the
@@ -202,6 +211,10 @@ VIEW_EVALS_PER_VARIABLE = 15_000
 #: default polish share, and that of a run searching a view ("Search views")
 POLISH_SHARE = 0.1
 VIEW_POLISH_SHARE = 0.3
+#: a view run's polish: the share spent in the view, and the share of the rest kept
+#: back to finish the best polished design in the full problem ("Search views")
+VIEW_POLISH_IN_VIEW = 0.3
+VIEW_FINISH_SHARE = 0.5
 #: a run's budget caps the default ``N_init`` at budget / this (~100 generations).
 MIN_INIT_GENERATIONS = 50
 #: ε-rule settings that differ from :class:`~mechsynth.algorithms.selection.EpsilonRule`'s
@@ -853,10 +866,11 @@ class LShade(Algorithm):
         n_starts = restarts + 1 if self.polish_runs == "auto" else int(self.polish_runs)
         view_polish: list[PolishResult] | None = None
         if view is not None:
-            if do_polish:  # half the polish in the view, from every run's best
-                p_evals = None if total is None else (total - tracker.nfev) // 2
-                p_time = None if self.max_time is None else (self.max_time
-                                                             - tracker.elapsed()) / 2
+            if do_polish:  # a share of the polish in the view, from every run's best
+                p_evals = None if total is None else round((total - tracker.nfev)
+                                                           * VIEW_POLISH_IN_VIEW)
+                p_time = None if self.max_time is None else (
+                    (self.max_time - tracker.elapsed()) * VIEW_POLISH_IN_VIEW)
                 starts = self._polish_starts(judge, (x_best, ev_best), run_bests, n_starts)
                 x_best, ev_best, view_polish = self._polish_stage(
                     problem, starts, p_evals, p_time, judge, tracker, callback, dim,
@@ -875,7 +889,7 @@ class LShade(Algorithm):
             starts = self._polish_starts(judge, (x_best, ev_best), run_bests, n_starts)
             x_best, ev_best, results = self._polish_stage(
                 problem, starts, p_evals, p_time, judge, tracker, callback, dim,
-                (x_best, ev_best))
+                (x_best, ev_best), finish=VIEW_FINISH_SHARE if view is not None else 0.0)
             if not results:
                 polish_info = {"skipped": "no budget left"}
             else:
@@ -945,13 +959,23 @@ class LShade(Algorithm):
         callback: Callback | None,
         dim: int,
         best: tuple[NDArray[np.float64], Evaluation],
+        finish: float = 0.0,
     ) -> tuple[NDArray[np.float64], Evaluation, list[PolishResult]]:
         """Polish each start on an equal share of ``p_evals`` (or of ``p_time``); the
-        best point by ``judge`` (``best`` or better) and the polish results."""
+        best point by ``judge`` (``best`` or better) and the polish results.
+
+        With ``finish > 0``, several starts and an evaluation budget, that share of
+        ``p_evals`` is kept back and polishes the best result once more at the end
+        (its result appended last): a start that reached the basin of a zero
+        residual, but not yet round-off, gets the rest of the budget.
+        """
         x_best, ev_best = best
         results: list[PolishResult] = []
+        reserve = 0
+        if finish > 0 and p_evals is not None and len(starts) > 1:
+            reserve = int(finish * p_evals)
         for k, (sx, sev) in enumerate(starts):
-            left = None if p_evals is None else p_evals - sum(r.nfev for r in results)
+            left = None if p_evals is None else p_evals - reserve - sum(r.nfev for r in results)
             share = None if left is None else left // (len(starts) - k)
             if (share is not None and share <= dim + 1) or (p_time is not None
                                                             and p_time <= 0):
@@ -973,6 +997,21 @@ class LShade(Algorithm):
                 x_best, ev_best = pres.x.copy(), pres.evaluation
                 if bool(ev_best.feasible[0]):
                     tracker.best_feasible = min(tracker.best_feasible, float(ev_best.f[0]))
+        if reserve and results and p_evals is not None:
+            left = p_evals - sum(r.nfev for r in results)
+            if left > dim + 1 and (p_time is None or p_time > 0):
+                pres = polish(problem, x_best, max_evaluations=left,
+                              method=self.polish_method, central=self.polish_central,
+                              rule=judge, max_time=None if p_time is None else p_time / 2,
+                              start=ev_best,
+                              should_stop=tracker.poll if callback is not None else None)
+                tracker.nfev += pres.nfev
+                results.append(pres)
+                if _beats(judge, pres.evaluation, ev_best):
+                    x_best, ev_best = pres.x.copy(), pres.evaluation
+                    if bool(ev_best.feasible[0]):
+                        tracker.best_feasible = min(tracker.best_feasible,
+                                                    float(ev_best.f[0]))
         return x_best, ev_best, results
 
     @staticmethod
