@@ -317,3 +317,43 @@ def test_a_bad_thread_count_is_reported_with_the_mode(monkeypatch) -> None:
     monkeypatch.setattr(jit, "_threads", None)
     with pytest.raises(ValueError, match=r"MECHSYNTH_THREADS='two'.*integer >= 1"):
         jit.backend()
+
+
+@pytest.mark.parametrize("name", [n for n in LIBRARY + list(EXTRA) if n != "slider_block"])
+def test_constraints_along_the_arc_are_the_same_under_either_backend(name: str) -> None:
+    """A path task's constraints along its input arc (each dyad's largest margin, its
+    least and largest transmission angle: jit_extrema) equal numpy's to the bit, with
+    free timing and with inputs solved in order, on designs that assemble and that do
+    not."""
+    from mechsynth.problems.path import PathProblem
+
+    prog = _program(name)
+    lk = linkage_from_toml(EXTRA[name]) if name in EXTRA else load_linkage(name)
+    x = prog.default_design()
+    m0 = prog(x, np.linspace(0.3, 0.3 + 2 * np.pi, 36, endpoint=False))
+    z = m0.point(prog.tracked[0])[0]
+    z = z[np.isfinite(z)][::4][:7]  # where the working design assembles
+    rng = np.random.default_rng(5)
+    from mechsynth.kinematics.solve import input_grid
+
+    full_turn = input_grid(prog, 8)[2]  # ordered inputs need a crank over a full turn
+    for enc in ("increments", "ordered") if full_turn else ("increments",):
+        prob = PathProblem(np.c_[z.real, z.imag], linkage=lk, crank_variables=enc)
+        lo, hi = prob.lower, prob.upper
+        X = lo + rng.random((60, prob.dim)) * (hi - lo)
+        # half near the working design: most of them assemble
+        xp = prob.program.default_design()
+        X[:30, prob._prog_idx] = xp * (1.0 + 0.05 * rng.uniform(-1, 1, (30, xp.size)))
+        X = np.clip(X, lo, hi)
+        names = [c for c in prob.constraint_names if c.startswith(
+            ("motion_assembly[", "transmission_min[", "transmission_max["))]
+        out = {}
+        for backend in ("numpy", "numba"):
+            jit.set_backend(backend)
+            out[backend] = prob.evaluate(X)
+        a, b = out["numpy"], out["numba"]
+        np.testing.assert_array_equal(b.g, a.g, err_msg=f"{name} {enc}")
+        np.testing.assert_array_equal(b.f, a.f, err_msg=f"{name} {enc}")
+        if names and enc == "increments":
+            cols = [prob.constraint_names.index(c) for c in names]
+            assert np.isfinite(a.g[:, cols]).any(), "some designs assemble along the arc"

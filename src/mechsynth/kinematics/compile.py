@@ -104,7 +104,7 @@ class _State:
     one call at inputs ``q``, sharing those.
     """
 
-    __slots__ = ("aux", "const", "n", "p", "pos", "q", "rad", "shape", "vals", "vel")
+    __slots__ = ("aux", "const", "n", "p", "placed", "pos", "q", "rad", "shape", "vals", "vel")
 
     def __init__(self, vals: list[Any], n: int) -> None:
         self.vals = vals
@@ -117,6 +117,8 @@ class _State:
         self.aux: dict[str, Any] = {}
         self.const: dict[str, Any] = {}
         self.vel: dict[str, tuple[Any, Any] | None] | None = None
+        #: the compiled loop's arrays (xy (J, 2, p, n), rad (R, p, n), table) where it placed
+        self.placed: tuple[Any, Any, Any] | None = None
 
     def fork(self, q: FloatArray, p: int) -> _State:
         st = _State.__new__(_State)
@@ -130,6 +132,7 @@ class _State:
         st.aux = dict(self.aux)
         st.const = self.const
         st.vel = None
+        st.placed = None
         return st
 
     def val(self, ref: tuple[int, Any]) -> Any:
@@ -481,6 +484,15 @@ class Motion:
     def point(self, name: str) -> NDArray[np.complex128]:
         """Joint ``name`` as complex numbers ``x + j·y``."""
         return self.x[name] + 1j * self.y[name]
+
+    def placed(self) -> tuple[FloatArray, FloatArray, tuple[str, ...]] | None:
+        """The compiled placement loop's own arrays, where it placed this motion: every
+        joint's position ``xy`` (J, 2, p, n) in :attr:`Program.joints` order, the
+        radicands ``rad`` (R, p, n) and their joints' names; None where numpy placed
+        it.  For a compiled kernel that reads the motion whole
+        (:mod:`~mechsynth.kinematics.jit_extrema`)."""
+        got = self._st.placed
+        return None if got is None else (got[0], got[1], got[2].rad_names)
 
     @property
     def assembled(self) -> NDArray[np.bool_]:
@@ -933,6 +945,7 @@ def _place_compiled(prog: Program, st: _State, compiled: tuple[Any, ...]) -> Non
     q = np.ascontiguousarray(st.q, dtype=float)
     xy, rad, aux = jit.place(tab.ops, tab.static_rows, sxy, const, q, phase, st.p,
                              tab.n_rad, tab.n_aux)
+    st.placed = (xy, rad, tab)
     pos = st.pos
     for m, step in zip(tab.ops[:, jit.OUT], prog._moving, strict=True):
         pos[step.name] = (xy[m, 0], xy[m, 1])

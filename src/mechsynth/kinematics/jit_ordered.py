@@ -225,13 +225,15 @@ def _newton_loop(ops, sr, sxy, const, ph, has, n_rad, n_aux, n_joints, jt, tx, t
     rad = np.empty((n_rad, 3 * m, chunk))
     aux = np.empty((n_aux, 2, 3 * m, chunk))
     q = np.empty((3 * m, chunk))
+    steps = np.empty((n, m))
+    oks = np.empty((n, m), dtype=np.bool_)
+    f0s = np.empty((n, m))  # the distance at T: placed once, then carried from each check
     for it in range(deltas.shape[0]):
         dl = deltas[it]
+        npos = 3 * m if it == 0 else 2 * m  # T − dl, (T,) T + dl
+        lo = m if it == 0 else 0  # where T + dl starts: after T, or right after T − dl
         # the derivatives at T: one pass over every design, then whether any step exists
         anyok = False
-        steps = np.empty((n, m))
-        oks = np.empty((n, m), dtype=np.bool_)
-        f0s = np.empty((n, m))
         for i0 in range(0, n, chunk):
             i1 = min(n, i0 + chunk)
             nc = i1 - i0
@@ -239,17 +241,22 @@ def _newton_loop(ops, sr, sxy, const, ph, has, n_rad, n_aux, n_joints, jt, tx, t
                 for c in range(nc):
                     t = T[i0 + c, k]
                     q[k, c] = t - dl
-                    q[m + k, c] = t
-                    q[2 * m + k, c] = t + dl
+                    if it == 0:
+                        q[m + k, c] = t
+                    q[lo + m + k, c] = t + dl
             _place(ops, sr, np.ascontiguousarray(sxy[:, :, i0:i1]),
-                   np.ascontiguousarray(const[:, i0:i1]), q[:, :nc], one,
+                   np.ascontiguousarray(const[:, i0:i1]), q[:npos, :nc], one,
                    np.ascontiguousarray(ph[i0:i1] if has else ph[0:1]), has,
-                   P[:, :, :, :nc], rad[:, :, :nc], aux[:, :, :, :nc], 256)
+                   P[:, :, :npos, :nc], rad[:, :npos, :nc], aux[:, :, :npos, :nc], 256)
             for k in range(m):
                 for c in range(nc):
                     fm = _d2(P[jt, 0, k, c], P[jt, 1, k, c], tx[k], ty[k])
-                    fc = _d2(P[jt, 0, m + k, c], P[jt, 1, m + k, c], tx[k], ty[k])
-                    fp = _d2(P[jt, 0, 2 * m + k, c], P[jt, 1, 2 * m + k, c], tx[k], ty[k])
+                    if it == 0:
+                        fc = _d2(P[jt, 0, m + k, c], P[jt, 1, m + k, c], tx[k], ty[k])
+                        f0s[i0 + c, k] = fc
+                    else:
+                        fc = f0s[i0 + c, k]
+                    fp = _d2(P[jt, 0, lo + m + k, c], P[jt, 1, lo + m + k, c], tx[k], ty[k])
                     ok = np.isfinite(fm) and np.isfinite(fc) and np.isfinite(fp)
                     g2 = (fm - 2.0 * fc + fp) / (dl * dl)
                     ok = ok and (g2 > 0.0) and np.isfinite(g2)
@@ -261,11 +268,10 @@ def _newton_loop(ops, sr, sxy, const, ph, has, n_rad, n_aux, n_joints, jt, tx, t
                         st = h
                     steps[i0 + c, k] = st
                     oks[i0 + c, k] = ok
-                    f0s[i0 + c, k] = fc
                     anyok = anyok or ok
         if not anyok:
             break
-        # the steps taken where the distance there is lower
+        # the steps taken where the distance there is lower (that distance carried)
         for i0 in range(0, n, chunk):
             i1 = min(n, i0 + chunk)
             nc = i1 - i0
@@ -282,6 +288,7 @@ def _newton_loop(ops, sr, sxy, const, ph, has, n_rad, n_aux, n_joints, jt, tx, t
                     q0 = _d2(P[jt, 0, k, c], P[jt, 1, k, c], tx[k], ty[k])
                     if oks[i, k] and q0 < f0s[i, k]:
                         T[i, k] = q[k, c]
+                        f0s[i, k] = q0
 
 
 #: the kernel's callees (the placement loop, the squared distance), compiled first

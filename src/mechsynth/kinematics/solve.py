@@ -671,10 +671,16 @@ def solve_ordered_inputs(
             got = ordered_newton(bound, point, T, z.real, z.imag, deltas, h)
             if got is not None:
                 T, deltas = got, []
+        f0 = None  # the distance at T: placed once, then carried from each step's check
         for dl in deltas:
-            mt = bound(np.hstack([T - dl, T, T + dl]))
-            P3 = _d2(mt.x[point], mt.y[point], np.tile(tx, 3), np.tile(ty, 3))
-            fm, f0, fp = P3[:, :m], P3[:, m:2 * m], P3[:, 2 * m:]
+            if f0 is None:
+                mt = bound(np.hstack([T - dl, T, T + dl]))
+                P3 = _d2(mt.x[point], mt.y[point], np.tile(tx, 3), np.tile(ty, 3))
+                fm, f0, fp = P3[:, :m], P3[:, m:2 * m], P3[:, 2 * m:]
+            else:
+                mt = bound(np.hstack([T - dl, T + dl]))
+                P2 = _d2(mt.x[point], mt.y[point], np.tile(tx, 2), np.tile(ty, 2))
+                fm, fp = P2[:, :m], P2[:, m:]
             step, ok = _newton(fm, f0, fp, np.isfinite(fm) & np.isfinite(f0) & np.isfinite(fp),
                                dl, h)
             if not ok.any():
@@ -682,7 +688,9 @@ def solve_ordered_inputs(
             P = T + step
             mt = bound(P)
             q0 = _d2(mt.x[point], mt.y[point], tx, ty)
-            T = np.where(ok & (q0 < f0), P, T)
+            take = ok & (q0 < f0)
+            T = np.where(take, P, T)
+            f0 = np.where(take, q0, f0)  # the distance at the new T, to the bit
         # monotone again in the direction of rotation (a crossed pair shares an input)
         sgn = best_dir[:, None]
         T = sgn * np.maximum.accumulate(sgn * T, axis=1)

@@ -226,18 +226,22 @@ class TaskContext:
             self.th = o.inputs
             self.motion = o.motion
             self.input_direction = o.direction
+            self._bound = o._bound
         elif prob.timing.solved:
             from ..kinematics.solve import solve_inputs
 
             res = solve_inputs(prob.program, self.Xp, prob.tracked, prob.targets)
             self.th = res.inputs
             self.motion = res.motion
+            self._bound = res._bound
         else:
             self.th = prob._input_angles(X, self.Xp)
-            self.motion = prob.program(self.Xp, self.th)
+            self._bound = prob.program.bind(self.Xp)
+            self.motion = self._bound(self.th)
         self.direction, self.excess, self.total = prob.timing.motion(
             X, self.th, self.input_direction)
         self._arc: Any = None
+        self._extrema: Any = None
         self._loops: dict[str, tuple[Any, Any]] = {}
         self._lengths: dict[str, tuple[Any, Any, Any, Any]] = {}
         self._refs: dict[Any, Any] = {}
@@ -262,8 +266,15 @@ class TaskContext:
         """The motion at ``motion_samples`` inputs along the travelled arc (lazily)."""
         if self._arc is None:
             q = self.prob.timing.arc(self.th, self.total, self.prob.motion_samples)
-            self._arc = self.prob.program(self.Xp, q)
+            # the designs bound once per context (the same placements, bit for bit)
+            self._arc = self._bound(q)
         return self._arc
+
+    def arc_extrema(self) -> tuple[dict[str, Any], dict[str, Any]]:
+        """The dyads' extrema along the arc (:meth:`LinkageTask._arc_extrema`), once."""
+        if self._extrema is None:
+            self._extrema = self.prob._arc_extrema(self)
+        return self._extrema
 
     def bd_range(self, loop: _Loop) -> tuple[Any, Any]:
         """Exact min and max of |BD| along the input arc for an input loop."""
@@ -670,9 +681,16 @@ class LinkageTask(Problem):
         if radicand_joints:
             def assembly(ctx: TaskContext) -> Any:
                 m = ctx.motion
-                g = self._margin(ctx, m, radicand_joints[0])
-                for name in radicand_joints[1:]:
-                    g = np.maximum(g, self._margin(ctx, m, name))
+                placed = m.placed()
+                if placed is not None:  # one compiled pass, the same values to the bit
+                    from ..kinematics.jit_extrema import worst_margin
+
+                    spec, lengths = self._margin_specs(ctx, radicand_joints, placed[2])
+                    g = worst_margin(placed[0], placed[1], spec, lengths)
+                else:
+                    g = self._margin(ctx, m, radicand_joints[0])
+                    for name in radicand_joints[1:]:
+                        g = np.maximum(g, self._margin(ctx, m, name))
                 return np.broadcast_to(g, (ctx.X.shape[0], n_t))
 
             what = ("loop closes" if len(radicand_joints) == 1
@@ -782,7 +800,7 @@ class LinkageTask(Problem):
         ms = self.motion_samples
         if s["motion_assembly"] and not isinstance(p, Rigid):
             def along(ctx: TaskContext, j: str = name) -> Any:
-                return np.max(self._margin(ctx, ctx.arc, j), axis=1)
+                return ctx.arc_extrema()[0][j]
 
             out.append(Declared(f"motion_assembly[{name}]", "infeasible", "branch defect", u,
                                 f"dyad {name} assembled along the input arc (max margin over "
@@ -791,11 +809,7 @@ class LinkageTask(Problem):
             lo, hi = (math.degrees(v) for v in self.mu_range)
 
             def mu(ctx: TaskContext, j: str = name) -> tuple[Any, Any]:
-                t = ctx.arc.transmission_angle(j)
-                ok = np.isfinite(t)
-                big = np.where(ok, t, np.inf).min(axis=1), np.where(ok, t, -np.inf).max(axis=1)
-                none = ~ok.any(axis=1)
-                return np.where(none, np.nan, big[0]), np.where(none, np.nan, big[1])
+                return ctx.arc_extrema()[1][j]
 
             out.append(Declared(f"transmission_min[{name}]", "infeasible",
                                 "seed 000 eq. 6; seed 002 eq. 52", "rad",
@@ -806,6 +820,74 @@ class LinkageTask(Problem):
                                 "rad", f"max transmission angle at {name} along the arc − "
                                 f"{hi:g}° <= 0", lambda ctx, f=mu: f(ctx)[1] - self.mu_range[1]))
         return out
+
+    def _margin_specs(self, ctx: TaskContext, joints: list[str], rad_names: tuple[str, ...]
+                      ) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
+        """:meth:`_margin` of ``joints`` as the compiled pass reads it
+        (:func:`~mechsynth.kinematics.jit_extrema.dyad_extrema`): a kind and the joints
+        or radicand row per margin, and its lengths per design."""
+        from ..kinematics.jit_extrema import RADICAL, TRIANGLE
+
+        n = ctx.X.shape[0]
+        idx = self.program.joints.index
+        spec = np.zeros((len(joints), 4), dtype=np.int64)
+        lengths = np.zeros((len(joints), 2, n))
+        for r, j in enumerate(joints):
+            p = self.linkage.joint(j).placement
+            if isinstance(p, RRR):
+                spec[r] = (TRIANGLE, idx(p.p1), idx(p.p2), 0)
+                lengths[r, 0] = _column(ctx.ref(p.l1), n)
+                lengths[r, 1] = _column(ctx.ref(p.l2), n)
+            elif isinstance(p, Rigid):
+                spec[r] = (TRIANGLE, idx(p.frame[0]), idx(p.frame[1]), 0)
+                lengths[r, 0] = _column(ctx.ref(p.a), n)
+                lengths[r, 1] = _column(ctx.ref(p.b), n)
+            else:
+                assert isinstance(p, RRP)
+                spec[r] = (RADICAL, 0, 0, rad_names.index(j))
+                lengths[r, 0] = _column(ctx.ref(p.length), n)
+        return spec, lengths
+
+    def _arc_extrema(self, ctx: TaskContext) -> tuple[dict[str, Any], dict[str, Any]]:
+        """Along the input arc, for the dyads outside the input loops: each one's largest
+        assembly margin (:meth:`_margin`, max over the arc's inputs; NaN where any is NaN)
+        and each RRR joint's least and largest finite transmission angle (NaN where
+        none is finite), as ``({joint: (n,)}, {joint: ((n,), (n,))})``.
+
+        Where the compiled placement loop placed the arc, one compiled pass reads its
+        arrays (:func:`~mechsynth.kinematics.jit_extrema.dyad_extrema`, the same
+        values to the bit); else numpy, joint by joint.
+        """
+        s = self.switches
+        arc = ctx.arc
+        margin_joints = [j for j in self._others if s["motion_assembly"]
+                         and not isinstance(self.linkage.joint(j).placement, Rigid)]
+        angle_joints = [j for j in self._others if s["transmission"]
+                        and isinstance(self.linkage.joint(j).placement, RRR)]
+        placed = arc.placed()
+        if placed is None:
+            margins = {j: np.max(self._margin(ctx, arc, j), axis=1) for j in margin_joints}
+            angles = {}
+            for j in angle_joints:
+                t = arc.transmission_angle(j)
+                ok = np.isfinite(t)
+                lo = np.where(ok, t, np.inf).min(axis=1)
+                hi = np.where(ok, t, -np.inf).max(axis=1)
+                none = ~ok.any(axis=1)
+                angles[j] = (np.where(none, np.nan, lo), np.where(none, np.nan, hi))
+            return margins, angles
+        from ..kinematics.jit_extrema import dyad_extrema
+
+        xy, rad, rad_names = placed
+        idx = self.program.joints.index
+        spec, lengths = self._margin_specs(ctx, margin_joints, rad_names)
+        tri = np.zeros((len(angle_joints), 3), dtype=np.int64)
+        for r, j in enumerate(angle_joints):
+            p = self.linkage.joint(j).placement
+            tri[r] = (idx(j), idx(p.p1), idx(p.p2))
+        m, lo, hi = dyad_extrema(xy, rad, spec, lengths, tri)
+        return ({j: m[r] for r, j in enumerate(margin_joints)},
+                {j: (lo[r], hi[r]) for r, j in enumerate(angle_joints)})
 
     # ---------------------------------------------------------- evaluation
     def crank_angles(self, X: ArrayLike) -> NDArray[np.float64]:
