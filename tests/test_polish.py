@@ -339,3 +339,38 @@ def test_least_squares_stage_never_worsens_a_start():
     assert res.f <= res.start_evaluation.f[0] <= 1e-28
     assert res.evaluation.feasible[0]
     np.testing.assert_allclose(res.x, xt, rtol=1e-12, atol=1e-12)
+
+
+
+#: a default run's best before its last polish on benchmarks/paths' "fourbar-cusp"
+#: (seed 8, J = 7.8e-10): nine targets on a four-bar's coupler curve, the middle one its
+#: cusp, where the tracked point's velocity is zero
+CUSP_START = ["-0x1.3ab4a66df816dp+0", "-0x1.4a1fd883f5d28p-3", "-0x1.8d24690f23b00p-3",
+              "0x1.748274a8404cep+0", "0x1.c96cef6224aecp-2", "0x1.b43bd95b13106p-1",
+              "0x1.a480416779429p+0", "0x1.bbd33055a15d4p-2", "0x1.a33e8c4188adcp-2",
+              "0x1.0ad6e9ee383f3p+2", "0x1.15bab99c9759ep-2", "0x1.26be70b995be5p-2",
+              "0x1.1b7a1cc87f6f8p-2", "0x1.2e435aaf89a3bp-2", "0x1.00ade2822328bp-2",
+              "0x1.1c71d5332b1dcp-2", "0x1.22b73491cec31p-2", "0x1.1a3115ccc27c2p-2",
+              "0x1.0000000000000p+0", "-0x1.bf83f749ef03cp-3"]
+
+
+def test_least_squares_stage_converges_at_a_cusp() -> None:
+    """The least-squares stage's forward differences take sqrt(eps), also when SLSQP's
+    gradients are central (lshade's default): with the central step eps^(1/3) their
+    O(step) error held this cusp's residual near 1e-17 after 8,000 evaluations; the
+    Jacobian there is singular, so an accurate one matters."""
+    import json
+    from pathlib import Path
+
+    from mechsynth.problems.path import PathProblem
+
+    root = Path(__file__).resolve().parents[1]
+    entries = json.loads((root / "benchmarks" / "paths" / "problems.json").read_text())
+    entry = next(e for e in entries["problems"] if e["name"] == "fourbar-cusp")
+    prob = PathProblem(entry["targets"], linkage=entry["linkage"], closed=entry["closed"],
+                       timing=entry["timing"])
+    x0 = np.array([float.fromhex(v) for v in CUSP_START])
+    res = polish(prob, x0, max_evaluations=16000, central=True)
+    assert res.start_evaluation.f[0] > 1e-10
+    assert res.evaluation.feasible[0]
+    assert res.f <= 1e-26 * entry["scale"] ** 2

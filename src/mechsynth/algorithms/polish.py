@@ -376,6 +376,7 @@ def _least_squares(
     z0: NDArray[np.float64],
     residual_fn: Callable[[NDArray[np.float64]], tuple[Evaluation, NDArray]],
     maxiter: int,
+    step: float,
 ) -> dict[str, Any]:
     """The least-squares stage (module docstring, "Least squares"), from ``z0``.
 
@@ -383,7 +384,12 @@ def _least_squares(
     point and its ``d`` forward-difference neighbours come from one batched
     call.  A point whose residuals are not finite (a design that does not
     assemble) gets residuals of ``1e3`` times the start's norm, so that the
-    trust region shrinks away from it.  Returns a JSON-able summary.
+    trust region shrinks away from it.  The Jacobian is a forward difference of
+    ``step`` in the unit box (sqrt(eps) by default, also when the SLSQP stage takes
+    central differences: the central step eps^(1/3) in a forward difference is an
+    O(step) error, which held a cusp's residual, whose Jacobian is singular at the
+    zero, near 1e-17 after 400 iterations where sqrt(eps) reached 1e-30 in 184).
+    Returns a JSON-able summary.
     """
     from scipy.optimize import least_squares
     from threadpoolctl import threadpool_limits
@@ -427,7 +433,7 @@ def _least_squares(
 
     def jac(u: NDArray[np.float64]) -> NDArray[np.float64]:
         r0 = fun(u)
-        h = np.full(u.size, model.fd_step)
+        h = np.full(u.size, step)
         lo, hi = model.zlo[free], model.zhi[free]
         sign = np.where(u + h <= hi, 1.0, -1.0)
         sign = np.where((sign < 0) & (u - h < lo), 1.0, sign)
@@ -563,7 +569,8 @@ def polish(
         Iteration limit of the local solver.
     fd_step : float, optional
         Finite-difference step in the unit box (default ``sqrt(eps)`` forward,
-        ``eps**(1/3)`` central).
+        ``eps**(1/3)`` central; the least-squares stage's forward-difference
+        Jacobian takes ``sqrt(eps)`` unless a step is given).
     central : bool
         Central differences (``2d`` points per gradient) instead of forward.
     margin : float
@@ -641,6 +648,9 @@ def polish(
         raise ValueError(f"polish: x0 has {x0.shape[0]} entries, the problem {lo.shape[0]}")
     if not np.all(np.isfinite(x0)):
         raise ValueError("polish: x0 must be finite")
+    # the least-squares stage's Jacobian is a forward difference whatever ``central``
+    # says (module docstring, "Least squares"): its step is sqrt(eps) unless given
+    ls_step = float(np.sqrt(np.finfo(float).eps)) if fd_step is None else fd_step
     if fd_step is None:
         eps = np.finfo(float).eps
         fd_step = eps ** (1 / 3) if central else np.sqrt(eps)
@@ -703,7 +713,7 @@ def polish(
         if cap is not None:
             model.max_evaluations = model.nfev + (cap - model.nfev) // 2
         try:
-            lsq_info = _least_squares(model, z0, residual_fn, maxiter)
+            lsq_info = _least_squares(model, z0, residual_fn, maxiter, ls_step)
         finally:
             model.max_evaluations = cap
     seen = model.n_improved
