@@ -118,7 +118,9 @@ about four times a plain one's cost.  Measured with
 problems, 10 seeds each): 45 successes of 90 against 33 with the full search
 (a four-bar's cusp 5/10 against 1/10, a noisy closed path 7/10 against 0/10,
 a Stephenson III's own curve 3/10 against 1/10), every four-bar run 7–12 s
-against 15–79 s.  On the cusp and the noisy closed
+against 15–79 s; 53 of 90 once the polish's least-squares stage took its own
+forward-difference step (:func:`~mechsynth.algorithms.polish.polish`: the cusp
+8/10, Stephenson III 5/10, the closed four-bar 2/10).  On the cusp and the noisy closed
 path (10 seeds each, successes cusp + noise) the view's share of the polish
 0.5 / 0.3 / 0.15 / 0 gave 4 + 6 / 5 + 7 / 6 + 5 / 1 + 2 with the finishing
 share 0.5, and 0.5 without it 3 + 4 (the cusp at a median 3e-16 against
