@@ -29,7 +29,7 @@ __all__ = ["NEWTON_CHUNK", "ordered_assignment", "ordered_newton"]
 
 
 def ordered_assignment(px: NDArray[np.float64], py: NDArray[np.float64],
-                       z: NDArray[np.complex128], cand: NDArray[np.intp],
+                       z: NDArray[np.complex128], starts: int,
                        dirs: tuple[float, ...], grid: NDArray[np.float64], h: float
                        ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """The cheapest ordered assignment per design.
@@ -43,8 +43,11 @@ def ordered_assignment(px: NDArray[np.float64], py: NDArray[np.float64],
         computes it, inf where not finite.
     z : complex (m,)
         The targets.
-    cand : int (n, c)
-        The start samples of the first target, per design.
+    starts : int
+        Start samples of the first target tried per design: its distance's ``starts``
+        least local minima (cyclic neighbours, ``<=`` both, finite), the first index
+        on ties, then the first other samples where fewer are found, as the numpy
+        path's stable ``argsort`` of those keys picks them.
     dirs : tuple of +1.0 / −1.0
         The directions tried, in order.
     grid : float64 (M,)
@@ -69,19 +72,18 @@ def ordered_assignment(px: NDArray[np.float64], py: NDArray[np.float64],
     direction = np.ones(n)
     kernel(np.ascontiguousarray(px, dtype=float), np.ascontiguousarray(py, dtype=float),
            np.ascontiguousarray(z.real, dtype=float), np.ascontiguousarray(z.imag, dtype=float),
-           np.ascontiguousarray(cand, dtype=np.int64), np.asarray(dirs, dtype=float),
+           min(int(starts), M), np.asarray(dirs, dtype=float),
            np.ascontiguousarray(grid, dtype=float), float(h), cost, T, direction)
     return cost, T, direction
 
 
-def _assign_loop(px, py, tx, ty, cand, dirs, grid, h, best_cost, best_T,
+def _assign_loop(px, py, tx, ty, c, dirs, grid, h, best_cost, best_T,
                  best_dir):  # pragma: no cover - compiled
-    """Per design (threads over designs): its distance table, then for each direction
-    the table of every start, the cheapest start, its backtrack; the cheapest direction
-    wins (strictly)."""
+    """Per design (threads over designs): its distance table, its start samples, then
+    for each direction the table of every start, the cheapest start, its backtrack; the
+    cheapest direction wins (strictly)."""
     n, M = px.shape
     m = tx.shape[0]
-    c = cand.shape[1]
     for i in jit.prange(n):
         D = np.empty((m, M))
         for k in range(m):
@@ -91,6 +93,22 @@ def _assign_loop(px, py, tx, ty, cand, dirs, grid, h, best_cost, best_T,
                 e = py[i, w] - ty[k]
                 d = d + e * e
                 D[k, w] = d if np.isfinite(d) else np.inf
+        # the start samples: the c least local minima of the first target's distance
+        key = np.empty(M)
+        for w in range(M):
+            d0 = D[0, w]
+            prev = D[0, w - 1] if w > 0 else D[0, M - 1]
+            nxt = D[0, w + 1] if w < M - 1 else D[0, 0]
+            key[w] = d0 if (d0 <= prev and d0 <= nxt and np.isfinite(d0)) else np.inf
+        cand = np.empty(c, dtype=np.int64)
+        used = np.zeros(M, dtype=np.bool_)
+        for ci in range(c):
+            bw = -1
+            for w in range(M):
+                if not used[w] and (bw < 0 or key[w] < key[bw]):
+                    bw = w
+            used[bw] = True
+            cand[ci] = bw
         C = np.empty((c, m, M))
         wk = np.empty(m, dtype=np.int64)
         for si in range(dirs.shape[0]):
@@ -98,7 +116,7 @@ def _assign_loop(px, py, tx, ty, cand, dirs, grid, h, best_cost, best_T,
             # the table of each start j: target k at window sample w is the turn's
             # sample (j + w) mod M (counter-clockwise) or (j − w) mod M (clockwise)
             for ci in range(c):
-                j = cand[i, ci]
+                j = cand[ci]
                 for w in range(M):
                     C[ci, 0, w] = np.inf
                 C[ci, 0, 0] = D[0, j]
@@ -139,7 +157,7 @@ def _assign_loop(px, py, tx, ty, cand, dirs, grid, h, best_cost, best_T,
                 wk[k] = bw
             if cst < best_cost[i]:
                 best_cost[i] = cst
-                start = grid[cand[i, ic]]
+                start = grid[cand[ic]]
                 sh = s * h
                 for k in range(m):
                     best_T[i, k] = start + sh * wk[k]

@@ -621,27 +621,25 @@ def solve_ordered_inputs(
     compiled = _use_compiled(n * m * M * len(dirs))  # the assignment (jit_ordered)
     with np.errstate(**_QUIET):
         ms = bound(grid)
-        if compiled:  # the distance table is formed per design inside the loop
-            d0 = _d2(ms.x[point], ms.y[point], z.real[0], z.imag[0])
-        else:
-            D = _d2(ms.x[point][:, None, :], ms.y[point][:, None, :],
-                    z.real[None, :, None], z.imag[None, :, None])  # (n, m, M)
-            d0 = D[:, 0, :]
-        # start candidates: the best local minima of the first target's distance
-        local = (d0 <= np.roll(d0, 1, axis=1)) & (d0 <= np.roll(d0, -1, axis=1)) & np.isfinite(d0)
-        key = np.where(local, d0, np.inf)
-        c = min(int(starts), M)
-        cand = np.argsort(key, axis=1, kind="stable")[:, :c]  # (n, c)
         best_cost = np.full(n, np.inf)
         best_T = np.zeros((n, m))
         best_dir = np.ones(n)
         ar = np.arange(n)
-        if compiled:  # the same assignment, to the bit
+        if compiled:  # the distance table, the starts and the assignment per design, to the bit
             from .jit_ordered import ordered_assignment
 
-            best_cost, best_T, best_dir = ordered_assignment(ms.x[point], ms.y[point], z, cand,
-                                                             dirs, grid, h)
+            best_cost, best_T, best_dir = ordered_assignment(ms.x[point], ms.y[point], z,
+                                                             starts, dirs, grid, h)
             dirs = ()
+        else:
+            D = _d2(ms.x[point][:, None, :], ms.y[point][:, None, :],
+                    z.real[None, :, None], z.imag[None, :, None])  # (n, m, M)
+            d0 = D[:, 0, :]
+            # start candidates: the best local minima of the first target's distance
+            local = ((d0 <= np.roll(d0, 1, axis=1)) & (d0 <= np.roll(d0, -1, axis=1))
+                     & np.isfinite(d0))
+            key = np.where(local, d0, np.inf)
+            cand = np.argsort(key, axis=1, kind="stable")[:, :min(int(starts), M)]  # (n, c)
         for s in dirs:
             # window sample w of start j is grid index (j + s·w) mod M: a slice of the
             # doubled cycle (reversed for clockwise), gathered per design and candidate
