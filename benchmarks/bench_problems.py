@@ -7,7 +7,10 @@ knee (seed 000) and biped (seed 002) problems at batch 1, 20 and 1000 (the knee
 also with its stroke ends solved, ``stroke_ends="solved"``, the default run's
 problem; the biped also with its crank angles solved per point,
 ``cranks="solved"``: a sampled crank turn per design, batch 20 and 300, a
-population's size), and with
+population's size), then the search view of two path problems of
+``benchmarks/paths`` (a four-bar and the eight-bar leg through 12 closed
+points, free timing: each design's inputs solved in order over a sampled
+turn, the default optimiser's hot path there) at batch 1, 20 and 1000, and with
 ``--runs`` the wall time of one seed-000 GA run (population 1000, 1000
 generations, Table 2 bits) and one seed-002 DE run (NP 20, G 500).  The
 machine is noisy: the best of several repeats is shown, with the load average.
@@ -26,8 +29,12 @@ tree).  Run by hand:  python benchmarks/bench_problems.py [--runs]
 from __future__ import annotations
 
 import argparse
+import importlib.util
+import json
 import os
 import time
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -46,6 +53,39 @@ def throughput(name: str, batch: int, repeat: int = 20, **settings: object) -> f
     for _ in range(repeat):
         t0 = time.perf_counter()
         p.evaluate(X)
+        best = min(best, time.perf_counter() - t0)
+    return batch / best
+
+
+def _path_problem(name: str) -> Any:
+    """The problem ``name`` of ``benchmarks/paths/problems.json``."""
+    here = Path(__file__).resolve().parent / "paths"
+    spec = importlib.util.spec_from_file_location("mechsynth_bench_make_paths",
+                                                  here / "make_paths.py")
+    assert spec is not None and spec.loader is not None
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    entries = json.loads((here / "problems.json").read_text())["problems"]
+    entry = next(e for e in entries if e["name"] == name)
+    return mod.build_problem(entry), entry
+
+
+def view_throughput(name: str, batch: int, repeat: int = 20) -> float:
+    """Designs/s of a path problem's search view (its dimensions, the inputs solved in
+    order per design): designs within 2 % of the box of the curve's own design, so that
+    most assemble, as late in a run."""
+    prob, entry = _path_problem(name)
+    view = prob.search_view()
+    src = entry["source_design"]["design"]
+    x = np.array([src[v] for v in view.variables])
+    rng = np.random.default_rng(0)
+    X = np.clip(x + 0.02 * rng.standard_normal((batch, view.dim)) * (view.upper - view.lower),
+                view.lower, view.upper)
+    view.evaluate(X)
+    best = np.inf
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        view.evaluate(X)
         best = min(best, time.perf_counter() - t0)
     return batch / best
 
@@ -88,6 +128,11 @@ def main() -> None:
     for batch in (20, 300):
         line(f"biped, crank angles solved, batch {batch} [designs/s]",
              lambda batch=batch: throughput("biped", batch, repeat=5, cranks="solved"))
+    for name in ("fourbar-closed-free", "eightbar_leg-closed"):
+        for batch in (1, 20, 1000):
+            line(f"path {name.split('-')[0]} search view, batch {batch} [designs/s]",
+                 lambda name=name, batch=batch: view_throughput(
+                     name, batch, repeat=200 if batch == 1 else 20))
     if a.runs:
         for prob, alg, label in (("knee", "ga", "seed-000 GA 1000 x 1000"),
                                  ("biped", "de", "seed-002 DE NP 20 x G 500")):
