@@ -473,6 +473,27 @@ def test_polish_runs_polishes_the_bests_of_several_runs() -> None:
         LShade(polish_runs=0)
 
 
+def test_what_the_polish_starts_leave_polishes_the_best_once_more() -> None:
+    """A local solver that stops before its share leaves budget: the best result is
+    polished again from there (extra["polish"]["finish"]), within the budget, and the
+    result is never worse than it."""
+    from mechsynth.kinematics.library import load_linkage
+    from mechsynth.problems.path import PathProblem
+
+    prog = load_linkage("fourbar").compile()
+    q = np.linspace(0.0, 2 * np.pi, 10, endpoint=False)
+    z = prog(prog.default_design()[None, :], q).point("P")[0]
+    prob = PathProblem(np.c_[z.real, z.imag], closed=True,
+                       timing={"start": 0.0, "increments": list(np.diff(q))})
+    res = LShade(max_evaluations=60_000, restarts=3, polish_runs=4).minimize(prob, seed=4)
+    info = res.extra["polish"]
+    fin = info["finish"]  # the last start stopped before its share (converged)
+    best_start = min(s["f"] for s in info["starts"])
+    assert fin["f_start"] == best_start and fin["f"] <= fin["f_start"]
+    assert res.f <= fin["f"] and res.nfev <= 60_000
+    assert len(info["starts"]) <= 4
+
+
 def test_auto_restarts_follow_the_budget() -> None:
     """restarts='auto': as many runs as get 100 generations of their initial population
     each (at most 8 runs), none for a small budget; polish_runs='auto' one per run."""

@@ -867,6 +867,7 @@ class LShade(Algorithm):
         do_polish = self.polish and tracker.message != "stopped by callback"
         n_starts = restarts + 1 if self.polish_runs == "auto" else int(self.polish_runs)
         view_polish: list[PolishResult] | None = None
+        view_finish: PolishResult | None = None
         if view is not None:
             if do_polish:  # a share of the polish in the view, from every run's best
                 p_evals = None if total is None else round((total - tracker.nfev)
@@ -874,10 +875,11 @@ class LShade(Algorithm):
                 p_time = None if self.max_time is None else (
                     (self.max_time - tracker.elapsed()) * VIEW_POLISH_IN_VIEW)
                 starts = self._polish_starts(judge, (x_best, ev_best), run_bests, n_starts)
-                x_best, ev_best, view_polish = self._polish_stage(
+                x_best, ev_best, view_polish, view_finish = self._polish_stage(
                     problem, starts, p_evals, p_time, judge, tracker, callback, dim,
                     (x_best, ev_best))
-                run_bests = [(r.x, r.evaluation) for r in view_polish] + run_bests
+                done = view_polish + ([view_finish] if view_finish is not None else [])
+                run_bests = [(r.x, r.evaluation) for r in done] + run_bests
             # from here on, the full problem's designs
             x_best, ev_best, run_bests, last_pop = self._lift(
                 view, full, tracker, judge, (x_best, ev_best), run_bests, last_pop)
@@ -889,7 +891,7 @@ class LShade(Algorithm):
             p_time = None if self.max_time is None else self.max_time - tracker.elapsed()
             # the starts: the best point, then the best of other runs (distinct, best first)
             starts = self._polish_starts(judge, (x_best, ev_best), run_bests, n_starts)
-            x_best, ev_best, results = self._polish_stage(
+            x_best, ev_best, results, fin = self._polish_stage(
                 problem, starts, p_evals, p_time, judge, tracker, callback, dim,
                 (x_best, ev_best), finish=VIEW_FINISH_SHARE if view is not None else 0.0)
             if not results:
@@ -898,8 +900,12 @@ class LShade(Algorithm):
                 polish_info = results[0].summary()
                 if len(results) > 1:
                     polish_info["starts"] = [r.summary() for r in results]
+                if fin is not None:
+                    polish_info["finish"] = fin.summary()
             if view_polish is not None:
                 polish_info["in_view"] = [r.summary() for r in view_polish]
+                if view_finish is not None:
+                    polish_info["in_view_finish"] = view_finish.summary()
 
         X, ev = last_pop
         return OptimizeResult(
@@ -962,17 +968,25 @@ class LShade(Algorithm):
         dim: int,
         best: tuple[NDArray[np.float64], Evaluation],
         finish: float = 0.0,
-    ) -> tuple[NDArray[np.float64], Evaluation, list[PolishResult]]:
+    ) -> tuple[NDArray[np.float64], Evaluation, list[PolishResult], PolishResult | None]:
         """Polish each start on an equal share of ``p_evals`` (or of ``p_time``); the
-        best point by ``judge`` (``best`` or better) and the polish results.
+        best point by ``judge`` (``best`` or better), the starts' polish results and
+        the finishing polish's (below; None where none ran).
 
-        With ``finish > 0``, several starts and an evaluation budget, that share of
-        ``p_evals`` is kept back and polishes the best result once more at the end
-        (its result appended last): a start that reached the basin of a zero
-        residual, but not yet round-off, gets the rest of the budget.
+        With an evaluation budget, what the starts leave (a local solver stops when
+        it converges or when its constraints are incompatible, before its share is
+        spent) polishes the best result once more at the end (the finishing polish,
+        returned apart from the starts'); with ``finish > 0`` and several starts
+        that share of ``p_evals`` is also kept back for it.  A start that reached
+        the basin of a zero residual through its constraints, but not round-off,
+        converges there: on
+        ``benchmarks/paths``' open four-bar with a free start (seed 2) the best start
+        stopped at J = 2.3e-14 ("Inequality constraints incompatible") and a
+        second polish from it reached 1.3e-29 in 62 evaluations.
         """
         x_best, ev_best = best
         results: list[PolishResult] = []
+        fin: PolishResult | None = None
         reserve = 0
         if finish > 0 and p_evals is not None and len(starts) > 1:
             reserve = int(finish * p_evals)
@@ -999,7 +1013,10 @@ class LShade(Algorithm):
                 x_best, ev_best = pres.x.copy(), pres.evaluation
                 if bool(ev_best.feasible[0]):
                     tracker.best_feasible = min(tracker.best_feasible, float(ev_best.f[0]))
-        if reserve and results and p_evals is not None:
+        if results and p_evals is not None:
+            # what the starts left (a solver that stopped before its share; the reserve)
+            # polishes the best once more: a start that reached the basin of a zero
+            # residual through its constraints converges there, where nothing is active
             left = p_evals - sum(r.nfev for r in results)
             if left > dim + 1 and (p_time is None or p_time > 0):
                 pres = polish(problem, x_best, max_evaluations=left,
@@ -1008,13 +1025,13 @@ class LShade(Algorithm):
                               start=ev_best,
                               should_stop=tracker.poll if callback is not None else None)
                 tracker.nfev += pres.nfev
-                results.append(pres)
+                fin = pres
                 if _beats(judge, pres.evaluation, ev_best):
                     x_best, ev_best = pres.x.copy(), pres.evaluation
                     if bool(ev_best.feasible[0]):
                         tracker.best_feasible = min(tracker.best_feasible,
                                                     float(ev_best.f[0]))
-        return x_best, ev_best, results
+        return x_best, ev_best, results, fin
 
     @staticmethod
     def _lift(
