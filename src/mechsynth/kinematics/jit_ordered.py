@@ -109,7 +109,19 @@ def _assign_loop(px, py, tx, ty, c, dirs, grid, h, best_cost, best_T,
                     bw = w
             used[bw] = True
             cand[ci] = bw
+        # a start's cost is at least its first target's distance plus every other
+        # target's least distance anywhere on the turn: a start whose bound exceeds
+        # the best cost so far (by more than the sums' rounding) cannot win, strictly,
+        # within its direction or overall, and its table is skipped (exact)
+        rest = 0.0
+        for k in range(1, m):
+            low = np.inf
+            for w in range(M):
+                if D[k, w] < low:
+                    low = D[k, w]
+            rest += low
         C = np.empty((c, m, M))
+        done = np.zeros(c, dtype=np.bool_)
         wk = np.empty(m, dtype=np.int64)
         for si in range(dirs.shape[0]):
             s = dirs[si]
@@ -117,6 +129,9 @@ def _assign_loop(px, py, tx, ty, c, dirs, grid, h, best_cost, best_T,
             # sample (j + w) mod M (counter-clockwise) or (j − w) mod M (clockwise)
             for ci in range(c):
                 j = cand[ci]
+                done[ci] = not (D[0, j] + rest > best_cost[i] * (1.0 + 1e-12))
+                if not done[ci]:
+                    continue
                 for w in range(M):
                     C[ci, 0, w] = np.inf
                 C[ci, 0, 0] = D[0, j]
@@ -136,13 +151,17 @@ def _assign_loop(px, py, tx, ty, c, dirs, grid, h, best_cost, best_T,
             ic = 0
             cst = np.inf
             for ci in range(c):
-                low = C[ci, m - 1, 0]
-                for w in range(1, M):
-                    if C[ci, m - 1, w] < low:
-                        low = C[ci, m - 1, w]
+                low = np.inf
+                if done[ci]:
+                    low = C[ci, m - 1, 0]
+                    for w in range(1, M):
+                        if C[ci, m - 1, w] < low:
+                            low = C[ci, m - 1, w]
                 if ci == 0 or low < cst:
                     cst = low
                     ic = ci
+            if not cst < best_cost[i]:
+                continue
             # backtrack: the first minimum of row k − 1 at or before target k's sample
             last = 0
             for w in range(1, M):
@@ -155,13 +174,12 @@ def _assign_loop(px, py, tx, ty, c, dirs, grid, h, best_cost, best_T,
                     if C[ic, k, w] < C[ic, k, bw]:
                         bw = w
                 wk[k] = bw
-            if cst < best_cost[i]:
-                best_cost[i] = cst
-                start = grid[cand[ic]]
-                sh = s * h
-                for k in range(m):
-                    best_T[i, k] = start + sh * wk[k]
-                best_dir[i] = s
+            best_cost[i] = cst
+            start = grid[cand[ic]]
+            sh = s * h
+            for k in range(m):
+                best_T[i, k] = start + sh * wk[k]
+            best_dir[i] = s
 
 
 #: designs per block of the compiled Newton steps (their placements in one call)
