@@ -21,6 +21,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from . import evaluation_kernel as _kernel
+
 __all__ = ["Evaluation"]
 
 
@@ -79,6 +81,8 @@ class Evaluation:
         """Number of violated constraints per individual (seed 002, selection rule 4)."""
         v = self._cache.get("n_violated")
         if v is None:
+            if self._compiled_flags():
+                return self._cache["n_violated"]
             v = self._cache["n_violated"] = np.count_nonzero(self.violation > 0.0, axis=1)
         return v
 
@@ -91,6 +95,8 @@ class Evaluation:
         """
         v = self._cache.get("is_imaginary")
         if v is None:
+            if self._compiled_flags():
+                return self._cache["is_imaginary"]
             v = ~np.isfinite(self.f)
             if self.imaginary.any():
                 v = v | (self.violation[:, self.imaginary] > 0.0).any(axis=1)
@@ -102,8 +108,19 @@ class Evaluation:
         """True where every constraint holds and the objective is finite."""
         v = self._cache.get("feasible")
         if v is None:
+            if self._compiled_flags():
+                return self._cache["feasible"]
             v = self._cache["feasible"] = (self.n_violated == 0) & np.isfinite(self.f)
         return v
+
+    def _compiled_flags(self) -> bool:
+        """Fill the cache's counts and flags in one compiled pass where the backend
+        says so (:mod:`mechsynth.evaluation_kernel`; the same values); False: not."""
+        if not _kernel.usable(self.g):
+            return False
+        nv, im, fe = _kernel.flags(self.f, self.g, self.imaginary)
+        self._cache.update(n_violated=nv, is_imaginary=im, feasible=fe)
+        return True
 
     @property
     def is_infeasible(self) -> NDArray[np.bool_]:
@@ -120,6 +137,10 @@ class Evaluation:
         hit = self._cache.get(key)
         if hit is not None and hit[0] is scale:
             return hit[1]
+        if _kernel.usable(self.g):
+            out = _kernel.violation_sum(self.f, self.g, scale)
+            self._cache[key] = (scale, out)
+            return out
         v = self.violation
         if scale is not None:
             v = v / np.where(scale > 0, scale, 1.0)
