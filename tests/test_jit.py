@@ -235,6 +235,7 @@ def test_auto_places_with_numpy_first_then_compiled(monkeypatch) -> None:
     jit.set_backend("auto")
     monkeypatch.setattr(jit, "_placed", {})
     monkeypatch.setattr(jit, "_compiled", {})  # numba not started in this process yet
+    monkeypatch.setattr(jit, "_progress", None)  # no run's forecast
     monkeypatch.setattr(jit, "AUTO_AFTER", 50 * 10 * 3 * 2)  # two calls' worth
     calls = []
     real = jit.place
@@ -249,6 +250,30 @@ def test_auto_places_with_numpy_first_then_compiled(monkeypatch) -> None:
     assert not jit.use_compiled(50 * 10 * 3 * 2, "other")
     assert jit.use_compiled(50 * 10 * 3 * 2, "other")
     assert not jit.use_compiled(1, "one more")
+
+
+def test_auto_buys_the_compiled_code_early_when_the_run_forecasts_enough_work(
+        monkeypatch) -> None:
+    jit.set_backend("auto")
+    monkeypatch.setattr(jit, "_placed", {})
+    monkeypatch.setattr(jit, "_compiled", {})
+    monkeypatch.setattr(jit, "AUTO_AFTER", 20_000)
+    sample = 20_000 // jit.FORECAST_SAMPLE
+    # a long run: a sample's worth of numpy work at 1 % of the budget forecasts 99 times more
+    monkeypatch.setattr(jit, "_progress", None)
+    jit.set_progress(0.01)
+    assert not jit.use_compiled(sample, "long")
+    assert jit.use_compiled(1, "long") and jit.use_compiled(1, "long")
+    # a short run: the same work at 60 % of its budget forecasts less than the switch-over
+    jit.set_progress(0.6)
+    assert not jit.use_compiled(sample, "short")
+    assert not jit.use_compiled(1, "short")
+    # no forecast without a known length or before the first evaluation
+    for p in (None, 0.0):
+        jit.set_progress(p)
+        assert not jit.use_compiled(sample, f"unknown {p}")
+        assert not jit.use_compiled(1, f"unknown {p}")
+    jit.set_progress(None)
 
 
 def test_backend_selection_and_messages(monkeypatch) -> None:

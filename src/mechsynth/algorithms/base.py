@@ -17,6 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..evaluation import Evaluation
+from ..kinematics import jit
 
 __all__ = [
     "Algorithm",
@@ -148,13 +149,33 @@ class Tracker:
         self.message = ""
 
     def evaluate(self, problem: OptProblem, X: NDArray[np.float64]) -> Evaluation:
-        """Evaluate and count."""
+        """Evaluate and count (telling the kinematics backend how far the run is,
+        :func:`~mechsynth.kinematics.jit.set_progress`)."""
+        jit.set_progress(self.progress() if self._bounded else None)
         ev = problem.evaluate(X)
         self.nfev += X.shape[0]
         return ev
 
     def elapsed(self) -> float:
         return time.perf_counter() - self.t0
+
+    @property
+    def _bounded(self) -> bool:
+        t = self.termination
+        return bool(t.max_generations or t.max_evaluations or t.max_time)
+
+    def progress(self) -> float:
+        """Fraction (0..1) of the run's budget used: the largest of the bounded
+        criteria (generations, evaluations, time); 0 where none is bounded."""
+        t = self.termination
+        p = 0.0
+        if t.max_generations:
+            p = max(p, self.gen / t.max_generations)
+        if t.max_evaluations:
+            p = max(p, self.nfev / t.max_evaluations)
+        if t.max_time:
+            p = max(p, self.elapsed() / t.max_time)
+        return min(p, 1.0)
 
     def record(self, ev: Evaluation, improved: bool | None = None, **extra: float) -> None:
         """Record one generation of the population ``ev`` and run the callback."""

@@ -184,16 +184,9 @@ def problem_bounds(problem: OptProblem) -> tuple[NDArray[np.float64], NDArray[np
 
 
 def budget_progress(tracker: Tracker) -> float:
-    """Fraction (0..1) of the run's budget used: the largest of the bounded criteria."""
-    t = tracker.termination
-    p = 0.0
-    if t.max_generations:
-        p = max(p, tracker.gen / t.max_generations)
-    if t.max_evaluations:
-        p = max(p, tracker.nfev / t.max_evaluations)
-    if t.max_time:
-        p = max(p, tracker.elapsed() / t.max_time)
-    return min(p, 1.0)
+    """Fraction (0..1) of the run's budget used: the largest of the bounded criteria
+    (:meth:`Tracker.progress`)."""
+    return tracker.progress()
 
 
 class _Best:

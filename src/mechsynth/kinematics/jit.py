@@ -60,15 +60,18 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["AUTO_AFTER", "CHUNK", "PARALLEL_MIN", "available", "backend", "callee",
-           "compiled", "np_positive", "np_remainder", "parallel_ok", "place", "set_backend",
-           "summary", "threads", "use_compiled"]
+__all__ = ["AUTO_AFTER", "CHUNK", "FORECAST_SAMPLE", "PARALLEL_MIN", "available", "backend",
+           "callee", "compiled", "np_positive", "np_remainder", "parallel_ok", "place",
+           "set_backend", "set_progress", "summary", "threads", "use_compiled"]
 
 #: Joint positions (designs × positions × moving placements) a kernel's calls place
 #: with numpy before ``auto`` turns to its compiled code: about 0.5 s of numpy work
 #: (25 ns a position), what loading numba and a kernel's cached code costs, the
 #: rent-or-buy rule (a run never pays more than twice the better of the two).
 AUTO_AFTER = 20_000_000
+#: The share of a kernel's switch-over work after which ``auto`` forecasts the rest
+#: of the run from its progress (:func:`set_progress`).
+FORECAST_SAMPLE = 20
 #: Smallest call (positions × designs) split over threads.
 PARALLEL_MIN = 1280
 #: Designs per block of work (a block: one position, up to CHUNK designs).
@@ -85,6 +88,7 @@ WIDTH = 9
 _MODES = ("auto", "numba", "numpy")
 _mode: str | None = None
 _placed: dict[str, int] = {}  # per kernel: positions placed with numpy (auto mode)
+_progress: float | None = None  # the running search's budget fraction (set_progress)
 _threads: int | None = None
 _kernels: tuple[Any, Any] | None = None
 _compiled: dict[Any, tuple[Any, Any]] = {}
@@ -163,10 +167,33 @@ def use_compiled(work: int, kernel: str = "place") -> bool:
     done = _placed.get(kernel, 0)
     # numba's start (its import and first cached code, ~0.5 s) is paid once a
     # process; a further kernel's cached code then loads in ~10 ms
-    if done >= (AUTO_AFTER // 50 if _compiled else AUTO_AFTER):
+    limit = AUTO_AFTER // 50 if _compiled else AUTO_AFTER
+    if done >= limit:
+        return True
+    p = _progress
+    # a forecast: at this rate the run still has done·(1 − p)/p to do in numpy
+    if p and done >= limit // FORECAST_SAMPLE and done * (1.0 - p) >= limit * p:
+        _placed[kernel] = limit
         return True
     _placed[kernel] = done + work
     return False
+
+
+def set_progress(fraction: float | None) -> None:
+    """The running search's budget fraction used (0..1), or None where its length is
+    not known: lets ``auto`` buy a kernel's compiled code early (:func:`use_compiled`).
+
+    Rent-or-buy with a forecast: once a kernel has done a :data:`FORECAST_SAMPLE`-th
+    of its switch-over work in numpy at fraction ``p`` of the run, it turns to its
+    compiled code if, at that rate, the rest of the run would do more numpy work in
+    it than the switch-over (``done·(1 − p)/p >= limit``).  A run too short to pay
+    for numba's start (a test's, a small budget's) thus never loads it, and a long
+    one (the default knee run: about 0.4 s) does not pay the numpy rate first.  The
+    algorithms' :class:`~mechsynth.algorithms.base.Tracker` sets it at each
+    evaluation; results do not depend on it (the backends agree to the bit).
+    """
+    global _progress
+    _progress = None if fraction is None else min(max(float(fraction), 0.0), 1.0)
 
 
 def threads() -> int:
