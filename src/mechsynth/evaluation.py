@@ -116,11 +116,19 @@ class Evaluation:
     def _compiled_flags(self) -> bool:
         """Fill the cache's counts and flags in one compiled pass where the backend
         says so (:mod:`mechsynth.evaluation_kernel`; the same values); False: not."""
-        if not _kernel.usable(self.g):
+        if not self._compiled():
             return False
         nv, im, fe = _kernel.flags(self.f, self.g, self.imaginary)
         self._cache.update(n_violated=nv, is_imaginary=im, feasible=fe)
         return True
+
+    def _compiled(self) -> bool:
+        """Whether this Evaluation's verdicts come from the compiled pass: asked of the
+        backend once (which counts the numpy work the answer stands for)."""
+        v = self._cache.get("compiled")
+        if v is None:
+            v = self._cache["compiled"] = _kernel.usable(self.g)
+        return v
 
     @property
     def is_infeasible(self) -> NDArray[np.bool_]:
@@ -137,7 +145,7 @@ class Evaluation:
         hit = self._cache.get(key)
         if hit is not None and hit[0] is scale:
             return hit[1]
-        if _kernel.usable(self.g):
+        if self._compiled():
             out = _kernel.violation_sum(self.f, self.g, scale)
             self._cache[key] = (scale, out)
             return out

@@ -33,7 +33,8 @@ from .kinematics import jit
 __all__ = ["EVAL_WORK", "flags", "usable", "violation_sum"]
 
 #: numpy's fixed cost of an Evaluation's verdicts (about 45 µs), in the units of
-#: :data:`~mechsynth.kinematics.jit.AUTO_AFTER` (joint positions, about 25 ns each)
+#: :data:`~mechsynth.kinematics.jit.AUTO_AFTER` (joint positions, about 25 ns each);
+#: each value of the block adds about 6 ns (a quarter of a unit)
 EVAL_WORK = 1_800
 
 #: the compiled pieces of the row sum, set before the kernels' first call (:func:`_kernels`)
@@ -46,7 +47,7 @@ def usable(g: NDArray[np.float64]) -> bool:
     row sums), counting the numpy work it would replace."""
     if not (g.flags.c_contiguous and g.dtype == np.float64):
         return False
-    return jit.use_compiled(EVAL_WORK + g.size, "evaluation")
+    return jit.use_compiled(EVAL_WORK + g.size // 4, "evaluation")
 
 
 _passes: tuple[Any, Any] | None = None
