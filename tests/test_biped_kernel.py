@@ -117,3 +117,33 @@ def test_context_pass_on_the_papers_variables(signs: dict | None) -> None:
         out.append((ev.f, ev.g))
     for u, v in zip(out[0], out[1], strict=True):
         assert np.array_equal(u, v, equal_nan=True)
+
+
+@pytest.mark.parametrize("n", [20, 40, 300])
+def test_the_crank_pass_shared_over_threads_gives_the_same_angles(monkeypatch, n: int) -> None:
+    """With MECHSYNTH_THREADS=2 a call of n designs is split into two shares (down to
+    PARALLEL_DESIGNS a thread, not whole lockstep blocks): the same angles, objective and
+    constraints as one thread."""
+    p = BipedProblem(cranks="solved")
+    X = _designs(p, n, seed=n + 1)
+    one = _solved(p, X, "numba")
+    calls = []
+    real = biped_kernel._split
+
+    def spy(m: int, run) -> None:
+        shares = []
+        calls.append((m, shares))
+
+        def counted(a: int, b: int) -> None:
+            shares.append(b - a)
+            run(a, b)
+        real(m, counted)
+
+    monkeypatch.setattr(jit, "_threads", 2)
+    monkeypatch.setattr(biped_kernel, "_split", spy)
+    two = _solved(p, X, "numba")
+    # every call of at least 2·PARALLEL_DESIGNS designs went to two shares of half its size
+    big = [(m, sh) for m, sh in calls if m >= 2 * biped_kernel.PARALLEL_DESIGNS]
+    assert big and all(len(sh) == 2 and max(sh) == -(-m // 2) for m, sh in big), calls
+    for u, v in zip(one, two, strict=True):
+        assert np.array_equal(u, v, equal_nan=True)

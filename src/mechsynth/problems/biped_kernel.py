@@ -133,12 +133,19 @@ def solve(leg: Any, X: NDArray[np.float64], tx: NDArray[np.float64], ty: NDArray
 
 def _split(n: int, run: Any) -> None:
     """``run(a, b)`` over the designs ``a:b`` of ``n``: at once, or, with
-    ``MECHSYNTH_THREADS`` > 1 and at least two blocks of :data:`CHUNK` designs per
-    thread, on that many threads, each a contiguous share (the serial kernel, which
-    releases the GIL; each design is computed by one thread alone, so the results do not
-    depend on the split)."""
+    ``MECHSYNTH_THREADS`` > 1 and at least :data:`PARALLEL_DESIGNS` designs per thread,
+    on that many threads, each a contiguous share of equal size (the serial kernel,
+    which releases the GIL; each design is computed by one thread alone, so the results
+    do not depend on the split).
+
+    A share need not fill a lockstep block of :data:`CHUNK`: a design costs about
+    50 µs here, so even a late L-SHADE generation of 8–40 designs is worth sharing
+    (the pool's hand-over costs tens of µs).  Measured, ``mechsynth run biped
+    --no-plot`` with ``MECHSYNTH_THREADS=2``: 19.3 s, against 24.9 s on one thread
+    and 24.9 s when only calls of at least 128 designs were shared.
+    """
     k = jit.threads()
-    if k < 2 or n < 2 * k * CHUNK or not jit.parallel_ok(n * CHUNK):
+    if k < 2 or n < PARALLEL_DESIGNS * k or not jit.parallel_ok(jit.PARALLEL_MIN):
         run(0, n)
         return
     global _pool
@@ -146,12 +153,14 @@ def _split(n: int, run: Any) -> None:
         from concurrent.futures import ThreadPoolExecutor
 
         _pool = ThreadPoolExecutor(k, thread_name_prefix="mechsynth-biped")
-    step = -(-n // (k * CHUNK)) * CHUNK
+    step = -(-n // k)
     futures = [_pool.submit(run, a, min(n, a + step)) for a in range(0, n, step)]
     for f in futures:
         f.result()
 
 
+#: Fewest designs per thread for a call to be shared (:func:`_split`).
+PARALLEL_DESIGNS = 4
 _pool: Any = None
 
 
