@@ -278,3 +278,18 @@ def test_path_with_ordered_inputs():
     X = p.lower + rng.random((300, p.dim)) * (p.upper - p.lower)
     g = p.evaluate(X).g[:, p.constraint_names.index("order")]
     assert np.all(g[np.isfinite(g)] <= 1e-9)  # the order condition holds by construction
+
+
+def test_an_open_paths_inputs_never_travel_more_than_a_turn():
+    """An open path whose last target lies past a full turn from the first: the inputs
+    are clamped to one turn, and the clamp's own rounding (T₁ + 2π − T₁) must not take
+    the travel over 2π (the order constraint's bound)."""
+    x = FOURBAR.default_design()
+    over = 0
+    for start in np.linspace(0.05, 6.2, 60):
+        q = start + np.array([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, TWO_PI + 0.4])
+        z = FOURBAR(x[None, :], q).point("P")[0]
+        r = solve_ordered_inputs(FOURBAR, x[None, :], "P", z, closed=False, direction="ccw")
+        travel = (r.inputs[0, -1] - r.inputs[0, 0]) * r.direction[0]
+        over += travel > TWO_PI
+    assert over == 0

@@ -694,6 +694,12 @@ def solve_ordered_inputs(
         T = sgn * np.maximum.accumulate(sgn * T, axis=1)
         # within one turn of the first target (a closed path: strictly, to return to it)
         T = sgn * np.minimum(sgn * T, sgn * T[:, :1] + (span - (1e-9 if closed else 0.0)))
+        if not closed:  # where T₁ + span − T₁ rounds above span: the next double inside
+            for _ in range(4):
+                over = sgn * (T - T[:, :1]) > span
+                if not over.any():
+                    break
+                T = np.where(over, np.nextafter(T, T[:, :1]), T)
         mt = bound(T)
         d2 = _d2(mt.x[point], mt.y[point], tx, ty)
     return OrderedInputs(T, best_dir, d2, bound, mt)
