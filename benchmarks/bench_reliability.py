@@ -47,7 +47,12 @@ Run
     python benchmarks/bench_reliability.py --max-evals 3000 --seeds 2     # a smoke run
     python benchmarks/bench_reliability.py --only lemniscate,star --jobs 2 --json out.json
     python benchmarks/bench_reliability.py --problems knee,knee4 --seeds 10
+    python benchmarks/bench_reliability.py --first-seed 10     # seeds 10..19: held out
     python benchmarks/bench_reliability.py --update-best       # lower best_known in the file
+
+The default optimiser was tuned on seeds 0–9 of this set, so a change's count
+there is biased towards the settings it was tuned with; ``--first-seed 10``
+measures on seeds it was not tuned on.
 
 ``--max-evals N`` sets every run's budget (a cut for a quick look, or a larger one
 to search for a better best known): not the default optimiser any more, so the
@@ -262,6 +267,9 @@ def main(argv: list[str] | None = None) -> int:
                     help=f"seed problems to add, comma-separated: {','.join(EXTRAS)}")
     ap.add_argument("--no-paths", action="store_true", help="run no path problem")
     ap.add_argument("--seeds", type=int, default=10, help="seeds 0..n-1 (default 10)")
+    ap.add_argument("--first-seed", type=int, default=0, metavar="K",
+                    help="seeds K..K+n-1 instead (e.g. 10: seeds the default was not tuned "
+                         "on)")
     ap.add_argument("--max-evals", type=int, default=None,
                     help="every run's budget in evaluations (e.g. a cut for a quick look)")
     ap.add_argument("--jobs", type=int, default=1, help="runs side by side (processes)")
@@ -274,8 +282,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--file", type=Path, default=make_paths.PROBLEMS_JSON,
                     help="the problem set (default benchmarks/paths/problems.json)")
     a = ap.parse_args(argv[1:])
-    if a.seeds < 1 or a.jobs < 1 or (a.max_evals is not None and a.max_evals < 1):
-        ap.error("--seeds, --jobs and --max-evals must be >= 1")
+    if (a.seeds < 1 or a.jobs < 1 or a.first_seed < 0
+            or (a.max_evals is not None and a.max_evals < 1)):
+        ap.error("--seeds, --jobs and --max-evals must be >= 1, --first-seed >= 0")
     extra: dict[str, Any] = {}
     for item in a.set:
         k, sep, v = item.partition("=")
@@ -310,13 +319,14 @@ def main(argv: list[str] | None = None) -> int:
               else f"--max-evals {a.max_evals} (not the default budget: goals not assessed)")
     if extra:
         budget += f"; lshade settings {extra} (not the default optimiser: goals not assessed)"
-    print(f"  seeds 0..{a.seeds - 1}, {budget}, jobs {a.jobs}; problems {a.file}")
+    seeds = range(a.first_seed, a.first_seed + a.seeds)
+    print(f"  seeds {seeds[0]}..{seeds[-1]}, {budget}, jobs {a.jobs}; problems {a.file}")
     print(f"  success: feasible and objective <= {ZERO_TOL:g}·scale² or <= "
           f"(1 + {REL_TOL:g})·best_known; seed problems: their threshold", flush=True)
 
     tasks: list[tuple[str, str, dict[str, Any] | None, int]] = []
-    tasks += [("path", e["name"], e, s) for e in entries for s in range(a.seeds)]
-    tasks += [("extra", k, None, s) for k in extras for s in range(a.seeds)]
+    tasks += [("path", e["name"], e, s) for e in entries for s in seeds]
+    tasks += [("extra", k, None, s) for k in extras for s in seeds]
     rows: dict[tuple[str, int], dict[str, Any]] = {}
 
     def note(row: dict[str, Any]) -> None:
@@ -344,7 +354,7 @@ def main(argv: list[str] | None = None) -> int:
         for e in entries:
             if e["optimum_zero"]:
                 continue
-            mine = [rows[(e["name"], s)] for s in range(a.seeds)]
+            mine = [rows[(e["name"], s)] for s in seeds]
             ok = [r for r in mine if r["feasible"] and math.isfinite(r["objective"])]
             if not ok:
                 continue
@@ -376,7 +386,7 @@ def main(argv: list[str] | None = None) -> int:
     print("-" * len(cols))
     summary: list[dict[str, Any]] = []
     for e in entries:
-        mine = [rows[(e["name"], s)] for s in range(a.seeds)]
+        mine = [rows[(e["name"], s)] for s in seeds]
         succ = [path_success(r, e) for r in mine]
         for r, ok in zip(mine, succ, strict=True):
             r["success"] = ok
@@ -406,7 +416,7 @@ def main(argv: list[str] | None = None) -> int:
               f"{_fmt(s['median_evaluations'], '.0f'):>9s}")
     for k in extras:
         spec = EXTRAS[k]
-        mine = [rows[(k, s)] for s in range(a.seeds)]
+        mine = [rows[(k, s)] for s in seeds]
         succ = [extra_success(r, k) for r in mine]
         for r, ok in zip(mine, succ, strict=True):
             r["success"] = ok
