@@ -53,6 +53,9 @@ ROWS = [
     ("iso_lever_arm_mm", "ISO 10328 lever arm of the ICR in extension [mm]"),
     ("toe_clearance_min_mm", "least toe clearance in swing (gait) [mm]"),
     ("toe_clearance_single_axis_mm", "the same, single-axis knee at K [mm]"),
+    ("gait_rms_mm", "ICR off the stance load lines (gait), RMS [mm]"),
+    ("gait_offset_min_mm", "the same, least offset (posterior +) [mm]"),
+    ("gait_offset_max_mm", "the same, largest offset [mm]"),
 ]
 
 

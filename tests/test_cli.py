@@ -203,6 +203,7 @@ def test_presets_give_the_solved_biped_its_budget_unless_the_clock_is_asked_for(
     from mechsynth.presets import (
         BIPED_SOLVED_BUDGET,
         KNEE_SOLVED_BUDGET,
+        KNEE_SUITE_BUDGET,
         algorithm_defaults,
         problem_defaults,
     )
@@ -218,6 +219,12 @@ def test_presets_give_the_solved_biped_its_budget_unless_the_clock_is_asked_for(
     assert algorithm_defaults("biped", "lshade", 17)["max_evaluations"] == BIPED_SOLVED_BUDGET
     assert "max_evaluations" not in algorithm_defaults("biped", "lshade", 37)
     assert algorithm_defaults("knee", "ga", 19)["nbits"]
+    # a knee whose evaluation computes the knee suite (e.g. --targets gait)
+    assert algorithm_defaults("knee", "lshade", 17, suite=True)["max_evaluations"] == (
+        KNEE_SUITE_BUDGET)
+    assert algorithm_defaults("knee", "lshade", 19, suite=True)["max_evaluations"] == (
+        KNEE_SUITE_BUDGET)
+    assert "max_evaluations" not in algorithm_defaults("knee", "ga", 19, suite=True)
 
 
 @pytest.mark.parametrize(

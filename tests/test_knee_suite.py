@@ -384,7 +384,7 @@ def test_property_rigid_motion_invariance(dx: float, dy: float, turn: float, w2:
     """Moving and turning the whole knee with its leg changes no anatomical metric."""
     prog, x, q = trapezoid(20.0, w2, h)
     base = {"thigh_link": "coupler", "flexion_step_deg": 5.0, "input_samples": 180,
-            "transmission_bound_deg": None}
+            "transmission_bound_deg": None, "gait": GAIT_TABLE}
     r0 = knee_suite(prog, x[None, :], q, KneeSuiteSettings.from_mapping(base))
     x1 = x.copy()
     c = prog.columns
@@ -398,6 +398,8 @@ def test_property_rigid_motion_invariance(dx: float, dy: float, turn: float, w2:
     for name in ("alpha", "height", "zone_margin", "gain", "hip_toe"):
         np.testing.assert_allclose(getattr(r1, name)[0][ok], getattr(r0, name)[0][ok],
                                    atol=1e-6, err_msg=name)
+    assert r0.gait_offset is not None and r1.gait_offset is not None
+    np.testing.assert_allclose(r1.gait_offset[0], r0.gait_offset[0], atol=1e-6)
     np.testing.assert_allclose(r1.env_box[0], r0.env_box[0], atol=1e-6)
 
 
@@ -415,3 +417,97 @@ def test_property_icr_is_the_links_intersection(w2: float, h: float, w: float) -
                          J["C"].imag, J["D"].real, J["D"].imag)
     fin = ok & np.isfinite(px[0]) & (np.abs(px[0] + 1j * py[0]) < 1e5)
     np.testing.assert_allclose(r.icr[0][fin], (px[0] + 1j * py[0])[fin], rtol=1e-7, atol=1e-6)
+
+
+# ------------------------------------------------------------ the gait's load lines
+def _posterior_of_line(p: complex, a: complex, b: complex) -> float:
+    """Distance of p from the line a → b, on the posterior (−x) side positive, by hand."""
+    ex, ey = (b - a).real, (b - a).imag
+    n = math.hypot(ex, ey)
+    # for a line running upward (ey > 0) the posterior normal is e turned by +90°: (−ey, ex)
+    return ((p - a).real * -ey + (p - a).imag * ex) / n
+
+
+GAIT_TABLE = {"cycle_pct": [0.0, 10.0, 20.0, 30.0, 40.0, 50.0, 60.0, 70.0],
+              "hip_flexion_deg": [25.0, 20.0, 10.0, 0.0, -10.0, -12.0, -5.0, 20.0],
+              "knee_flexion_deg": [0.0, 12.0, 15.0, 8.0, 4.0, 20.0, 40.0, 60.0],
+              "swing_from_pct": 60.0, "source": "hand-made test trajectory"}
+
+
+@pytest.mark.parametrize("offset", [0.0, 15.0])
+def test_single_axis_load_line_offsets_by_hand(offset: float) -> None:
+    """A single-axis knee: its ICR is the axle K; the hip turns about K by the flexion,
+    the contact is the heel while thigh − knee ≥ 0 and the toe after."""
+    prog = single_axis()
+    s = KneeSuiteSettings.from_mapping({**SUITE_SA, "gait": GAIT_TABLE,
+                                        "alignment_offset_mm": offset})
+    r = knee_suite(prog, prog.default_design()[None, :], math.pi / 2, s)
+    assert r.gait_offset is not None and r.gait_rms is not None
+    assert r.gait_heel_contact is not None and r.gait_flexion_deg is not None
+    stance = np.array(GAIT_TABLE["cycle_pct"]) < 60.0
+    np.testing.assert_array_equal(r.gait_cycle_pct, np.array(GAIT_TABLE["cycle_pct"])[stance])
+    hipf = np.array(GAIT_TABLE["hip_flexion_deg"])[stance]
+    knee = np.array(GAIT_TABLE["knee_flexion_deg"])[stance]
+    np.testing.assert_array_equal(r.gait_heel_contact, hipf - knee >= 0.0)
+    K, hip0, heel, toe = complex(r.knee_ref[0]), r.hip0[0], r.heel[0], r.toe[0]
+    expect = []
+    for h, k in zip(hipf, knee, strict=True):
+        hip = K + np.exp(1j * math.radians(k)) * (hip0 - K)
+        c = heel if h - k >= 0.0 else toe
+        expect.append(_posterior_of_line(K, c, hip))
+    np.testing.assert_allclose(r.gait_offset[0], expect, atol=1e-7)
+    np.testing.assert_allclose(r.gait_icr[0], K, atol=1e-7)
+    assert r.gait_rms[0] == pytest.approx(math.sqrt(np.mean(np.square(expect))), rel=1e-9)
+    # a margin shifts what the RMS is taken from
+    s2 = KneeSuiteSettings.from_mapping({**SUITE_SA, "gait": GAIT_TABLE,
+                                         "alignment_offset_mm": offset, "gait_margin_mm": 7.0})
+    r2 = knee_suite(prog, prog.default_design()[None, :], math.pi / 2, s2)
+    assert r2.gait_rms is not None
+    assert r2.gait_rms[0] == pytest.approx(
+        math.sqrt(np.mean(np.square(np.array(expect) - 7.0))), rel=1e-9)
+    summ = r.summary()
+    assert summ["gait_rms_mm"][0] == r.gait_rms[0]
+    assert summ["gait_offset_min_mm"][0] == pytest.approx(min(expect), abs=1e-7)
+    assert summ["gait_offset_max_mm"][0] == pytest.approx(max(expect), abs=1e-7)
+
+
+def test_load_lines_beyond_the_flexion_are_nan() -> None:
+    prog = single_axis()
+    s = KneeSuiteSettings.from_mapping({**SUITE_SA, "gait": GAIT_TABLE, "flexion_cap_deg": 18.0})
+    r = knee_suite(prog, prog.default_design()[None, :], math.pi / 2, s)
+    assert r.gait_offset is not None and r.gait_rms is not None
+    reach = r.gait_flexion_deg <= 18.0
+    assert np.isfinite(r.gait_offset[0][reach]).all() and np.isnan(r.gait_offset[0][~reach]).all()
+    assert math.isnan(r.gait_rms[0]) and math.isnan(r.summary()["gait_offset_min_mm"][0])
+
+
+def test_no_gait_no_load_lines() -> None:
+    prog = single_axis()
+    r = knee_suite(prog, prog.default_design()[None, :], math.pi / 2,
+                   KneeSuiteSettings.from_mapping(SUITE_SA))
+    assert r.gait_offset is None and r.gait_rms is None
+    assert "gait_rms_mm" not in r.summary()
+
+
+def test_four_bar_load_lines_at_grid_flexions_match_the_grid() -> None:
+    """At a flexion on the suite's grid, the gait's ICR and hip are the grid's: the exact
+    inputs of the stance samples and of the grid come from one mapping."""
+    prog, x, q = trapezoid(20.0, 9.0, 32.0)
+    gait = {"cycle_pct": [0.0, 10.0, 20.0, 50.0], "hip_flexion_deg": [20.0, 10.0, -5.0, 0.0],
+            "knee_flexion_deg": [5.0, 10.0, 15.0, 30.0], "swing_from_pct": 40.0,
+            "source": "test"}
+    s = KneeSuiteSettings.from_mapping({"thigh_link": "coupler", "gait": gait,
+                                        "transmission_bound_deg": None})
+    r = knee_suite(prog, x[None, :], q, s)
+    assert r.gait_icr is not None and r.gait_hip is not None and r.gait_offset is not None
+    cols = [5, 10, 15]
+    np.testing.assert_allclose(r.gait_icr[0], r.icr[0, cols], rtol=1e-7, atol=1e-7)
+    np.testing.assert_allclose(r.gait_hip[0], r.hip[0, cols], rtol=1e-9, atol=1e-9)
+    # the heel line's offset at 5° equals the zone's heel margin without a hip moment
+    s0 = KneeSuiteSettings.from_mapping({"thigh_link": "coupler", "gait": gait,
+                                         "transmission_bound_deg": None, "hip_moment_Nm": 0.0})
+    r0 = knee_suite(prog, x[None, :], q, s0)
+    assert r0.gait_offset is not None
+    assert r0.gait_offset[0, 0] == pytest.approx(r0.heel_margin[0, 5], abs=1e-7)
+    # and the toe line's (γ = −20° at 15°) is minus the zone's toe margin
+    assert r0.gait_offset[0, 2] == pytest.approx(-r0.toe_margin[0, 15], abs=1e-7)

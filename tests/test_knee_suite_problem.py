@@ -124,6 +124,9 @@ BAD: list[tuple[dict[str, Any], str]] = [
     ({"objective": {"stability": math.inf}},
      "setting 'objective.stability' must be a finite number"),
     ({"objective": "toe_clearance"}, "'toe_clearance' needs suite.gait"),
+    ({"objective": "gait"}, "'gait' needs suite.gait"),
+    ({"suite": {"gait": "schwartz2008", "gait_margin_mm": "x"}},
+     "'gait_margin_mm' must be a number in [-500, 500]"),
 ]
 
 
@@ -232,3 +235,51 @@ def test_cli_reports_a_bad_suite_setting(tmp_path: Path,
     err = capsys.readouterr().err
     assert err.startswith("error: ") and "'hip_moment_Nm' must be a number >= 0" in err
     assert err.count("\n") == 1
+
+
+def test_gait_objective_is_the_suites_load_line_rms() -> None:
+    p = KneeProblem(objective="gait", suite={"gait": "schwartz2008"})
+    x = table4(p)
+    rng = np.random.default_rng(3)
+    X = x[None, :] + rng.normal(0.0, 0.1, size=(8, p.dim)) * (np.arange(p.dim) < 13)
+    X[0] = x
+    su = p.knee_suite(X)
+    assert su.gait_rms is not None and su.gait_offset is not None
+    # the normative gait's stance: 0 % to 58 % in 2 % steps (toe-off at 60 %)
+    assert su.gait_offset.shape == (8, 30)
+    f = p.evaluate(X).f
+    fin = np.isfinite(su.gait_rms)
+    assert fin[0]
+    np.testing.assert_array_equal(f[fin], su.gait_rms[fin])
+    assert np.all(np.isinf(f[~fin]))
+    rep = p.report(x)
+    assert rep.headline == "gait_rms_mm"
+    assert rep.metrics["objective"] == rep.metrics["gait_rms_mm"] == pytest.approx(f[0])
+    assert rep.metric_units["objective"] == "mm"
+    assert any("shown for comparison" in n for n in rep.notes)
+    ll = rep.details["knee_suite"]["gait"]["load_lines"]
+    assert len(ll["offset_mm"]) == 30 and set(ll["contact"]) == {"heel", "toe"}
+    assert ll["rms_mm"] == pytest.approx(f[0])
+    # the seed problem's report is unchanged in these
+    q = KneeProblem()
+    assert q.report(table4(q)).headline == "rms"
+
+
+def test_cli_run_knee_targets_gait(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "gait"
+    assert main(["run", "knee", "--targets", "gait", "--max-evals", "300", "--out", str(out),
+                 "-q"]) == 0
+    data = json.loads((out / "result.json").read_text())
+    assert data["problem_settings"]["objective"] == {"gait": 1.0}
+    assert data["problem_settings"]["suite"]["gait"] == "schwartz2008"
+    assert data["report"]["headline"] == "gait_rms_mm"
+    assert (out / "knee.png").exists()
+    # the run's objective is reproduced by evaluate --design result.json
+    capsys.readouterr()
+    assert main(["evaluate", "knee", "--design", str(out / "result.json"), "--json"]) == 0
+    ev = json.loads(capsys.readouterr().out)
+    assert ev["objective"] == pytest.approx(data["objective"], rel=1e-12)
+    assert main(["run", "knee", "--targets", "pts.csv", "-q", "--out",
+                 str(tmp_path / "x")]) == 2
+    err = capsys.readouterr().err
+    assert "the knee takes '--targets gait'" in err and err.count("\n") == 1

@@ -60,6 +60,18 @@ def _problem_settings(name: str, **opts: Any) -> dict[str, Any]:
     return out
 
 
+def _knee_targets(problem: str, targets: str | None) -> dict[str, Any]:
+    """The knee's settings of ``--targets gait``: the same as a problem file's
+    ``objective = "gait"`` with ``suite.gait = "schwartz2008"``; ``{}`` otherwise."""
+    if problem != "knee" or targets is None:
+        return {}
+    if targets != "gait":
+        raise UserError(f"--targets {targets!r}: the knee takes '--targets gait' (the ICR "
+                        "through the stance load lines of the normative gait, Schwartz et "
+                        "al. 2008) or no --targets (Radcliffe's six polode points, seed 000)")
+    return {"objective": "gait", "suite": {"gait": "schwartz2008"}}
+
+
 def build_problem(name: str, **settings: Any) -> Problem:
     """A built-in problem, with setting errors turned into :class:`UserError`."""
     if name not in PROBLEMS:
@@ -238,7 +250,10 @@ _problem_options = [
 ]
 
 _path_options = [
-    click.option("--targets", type=str, help="Path problem: CSV file of x,y target points."),
+    click.option("--targets", type=str,
+                 help="Path problem: CSV file of x,y target points; knee: 'gait' (the ICR "
+                      "through the normative gait's stance load lines instead of "
+                      "Radcliffe's six points)."),
     click.option("--timing", type=str,
                  help="Path problem: prescribed crank angles, e.g. 'step=30' (deg)."),
     click.option("--unit", type=click.Choice(["mm", "m"]),
@@ -587,10 +602,12 @@ def run_cmd(target: str, algorithm: str | None, seed: int, population: int | Non
         problem = _task_from_cli(target, targets, timing, unit, linkage, tracked, task_opts,
                                  err)
     else:
-        if targets or timing or unit or linkage or tracked or any(
+        knee_gait = _knee_targets(target, targets)
+        if (targets and not knee_gait) or timing or unit or linkage or tracked or any(
                 v is not None for v in task_opts.values()):
             raise UserError("--targets/--timing/--unit/--linkage/--tracked and the task "
-                            "options apply to the path, motion, function and curve problems")
+                            "options apply to the path, motion, function and curve problems "
+                            "(and --targets gait to the knee)")
         if target not in PROBLEMS:
             build_problem(target)  # the unknown-problem message
         algorithm = algorithm or DEFAULT_ALGORITHM.get(target, "lshade")
@@ -598,11 +615,13 @@ def run_cmd(target: str, algorithm: str | None, seed: int, population: int | Non
 
         settings = _problem_settings(target, length_max=length_max, pivot_box=pivot_box,
                                      cranks=cranks, stroke_ends=stroke_ends)
+        settings.update(knee_gait)
         problem = build_problem(target, **{**problem_defaults(target, algorithm), **settings})
     algorithm = algorithm or DEFAULT_ALGORITHM.get(problem.name, "lshade")
     from .presets import algorithm_defaults
 
-    preset = algorithm_defaults(problem.name, algorithm, problem.dim)
+    preset = algorithm_defaults(problem.name, algorithm, problem.dim,
+                                suite=bool(getattr(problem, "suite_active", False)))
     if max_time is not None and max_evals is None:
         preset.pop("max_evaluations", None)  # --max-time alone: a run on the clock
     settings = {**preset,
@@ -676,7 +695,11 @@ def _title(data: dict[str, Any]) -> str:
         bits.append(f"seed {data['seed']}")
     bits.append(f"objective {data['objective']:.4g}" if data.get("objective") is not None
                 else "objective —")
-    if m.get("rms") is not None:  # null when the design's RMS is not finite
+    head = (data.get("report") or {}).get("headline") or "rms"
+    if head != "rms" and m.get(head) is not None:  # the report's own headline metric
+        unit = ((data.get("report") or {}).get("metric_units") or {}).get(head, "")
+        bits.append(f"{head} {m[head]:.4g} {unit}".rstrip())
+    elif m.get("rms") is not None:  # null when the design's RMS is not finite
         bits.append(f"RMS {m['rms']:.4g} {data.get('length_unit', '')}")
     bits.append("feasible" if data.get("feasible") else "NOT feasible")
     if data.get("interrupted"):
@@ -791,13 +814,18 @@ def evaluate_cmd(problem_name: str, design_file: str, length_max: float | None,
             settings = _settings_for_evaluate(design_file, data, "path", {}, err)
             problem = build_problem("path", **settings)
     else:
-        if targets or timing or unit or linkage or tracked:
+        knee_gait = _knee_targets(problem_name, targets)
+        if (targets and not knee_gait) or timing or unit or linkage or tracked:
             raise UserError("--targets/--timing/--unit/--linkage/--tracked apply to the "
-                            "'path' problem only")
+                            "'path' problem only (and --targets gait to the knee)")
         cli_settings = _problem_settings(problem_name, length_max=length_max,
                                          pivot_box=pivot_box, cranks=cranks,
                                          stroke_ends=stroke_ends)
+        gait_suite = knee_gait.pop("suite", None)
+        cli_settings.update(knee_gait)
         settings = _settings_for_evaluate(design_file, data, problem_name, cli_settings, err)
+        if gait_suite is not None:  # the stored suite, with a gait trajectory if it had none
+            settings["suite"] = {**gait_suite, **(settings.get("suite") or {})}
         problem = build_problem(problem_name, **settings)
     design = design_from(design_file, data, problem)
     result = evaluate_design(problem, design)

@@ -946,7 +946,7 @@ class _Display:
 @click.option("--objectives", type=str,
               help="Instead of the size front: the Pareto set in these terms, e.g. "
                    "polode,stability,clearance (terms: polode, stability, zone, flexion, "
-                   "clearance, toe_clearance, height).")
+                   "clearance, toe_clearance, height, gait).")
 @click.option("--seed", type=click.IntRange(min=0), default=1, show_default=True,
               help="With --objectives: the seed of the whole search.")
 @click.option("--pop-size", type=click.IntRange(min=8),

@@ -7,7 +7,7 @@ knee-suite constraints the settings add) for the designs that no other design
 beats in every one of two or more objective terms
 (:data:`~mechsynth.problems.knee_suite.OBJECTIVE_TERMS`: ``polode``,
 ``stability``, ``zone``, ``flexion``, ``clearance``, ``toe_clearance``,
-``height``), with :class:`~mechsynth.algorithms.gde3.GDE3` under the same
+``height``, ``gait``), with :class:`~mechsynth.algorithms.gde3.GDE3` under the same
 comparison rule that decides feasibility in a single-objective run.
 
 Anchors
@@ -256,7 +256,7 @@ def trace_pareto(
     problem_settings : mapping, optional
         :class:`~mechsynth.problems.knee.KneeProblem` settings (bounds, suite,
         suite constraints; not ``objective``, which the front replaces).  With
-        ``toe_clearance`` among the objectives and no ``suite.gait``, the
+        ``toe_clearance`` or ``gait`` among the objectives and no ``suite.gait``, the
         normative ``"schwartz2008"`` trajectory is used (and recorded).
     seed : int
         Root of every random stream (anchors and search): the same seed and
@@ -307,6 +307,7 @@ def trace_pareto(
     from .outputs import prepare_output_dir
     from .presets import KNEE_LSHADE
     from .problems import get_problem
+    from .problems.knee_suite import GAIT_TERMS
     from .run import jsonable
 
     if problem not in PARETO_PROBLEMS:
@@ -322,7 +323,7 @@ def trace_pareto(
     psettings = dict(problem_settings or {})
     if "objective" in psettings:
         raise UserError("problem setting 'objective' is set by the front (--objectives)")
-    if "toe_clearance" in obj:
+    if any(t in obj for t in GAIT_TERMS):
         suite = dict(psettings.get("suite") or {})
         suite.setdefault("gait", "schwartz2008")
         psettings["suite"] = suite

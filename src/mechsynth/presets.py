@@ -16,6 +16,7 @@ __all__ = [
     "KNEE4_LSHADE",
     "KNEE_LSHADE",
     "KNEE_SOLVED_BUDGET",
+    "KNEE_SUITE_BUDGET",
     "PATH_LSHADE",
     "algorithm_defaults",
     "paper_settings",
@@ -57,6 +58,14 @@ KNEE_LSHADE: dict[str, Any] = {"init_generations": 1750, "pop_floor_rate": 6.0}
 #: 10 of 10 at 300,000 (12.4 s a run), 9 of 10 at 200,000 and 5 of 10 at 100,000,
 #: against 9 of 10 for the paper's 19 variables at their default 950,000 (16.7 s).
 KNEE_SOLVED_BUDGET = 300_000
+
+#: lshade's budget on the knee when its evaluation computes the knee suite (a suite
+#: objective term such as ``gait``, or a suite constraint), unless the run sets one:
+#: the suite traces each design's flexion from extension and costs about 20 plain
+#: evaluations (0.8 ms a design at batch 50 against 0.04 ms).  Measured (README,
+#: "Polode targets from the gait"; ``mechsynth run knee --targets gait``, seeds 1-6):
+#: 30,000 evaluations reach a load-line RMS of 40.9-45.8 mm (median 42.9) in 14-46 s.
+KNEE_SUITE_BUDGET = 30_000
 
 #: lshade on the knee's four-bar formulation (13 variables), which declares x0 its
 #: configuration variable (``KneeProblem.strata``): its two basins lie at x0 ≈ 33 mm
@@ -111,7 +120,8 @@ def problem_defaults(problem: str, algorithm: str) -> dict[str, Any]:
     return {}
 
 
-def algorithm_defaults(problem: str, algorithm: str, dim: int | None = None) -> dict[str, Any]:
+def algorithm_defaults(problem: str, algorithm: str, dim: int | None = None,
+                       suite: bool = False) -> dict[str, Any]:
     """Settings ``mechsynth run PROBLEM`` gives ``algorithm`` unless told otherwise.
 
     :func:`paper_settings`, plus mechsynth's own measured presets: ``lshade`` on the
@@ -121,7 +131,9 @@ def algorithm_defaults(problem: str, algorithm: str, dim: int | None = None) -> 
     polished on the residuals); on the knee :data:`KNEE_LSHADE` (a cut budget
     shrinks the initial population) and, with its stroke ends solved (``dim`` 17),
     :data:`KNEE_SOLVED_BUDGET` evaluations, or in its four-bar formulation
-    (``dim`` 13) :data:`KNEE4_LSHADE` (six sectors of x0, 1,200,000 evaluations).
+    (``dim`` 13) :data:`KNEE4_LSHADE` (six sectors of x0, 1,200,000 evaluations);
+    a knee whose evaluation computes the knee suite (``suite``: its
+    ``suite_active``) gets :data:`KNEE_SUITE_BUDGET` evaluations instead.
     """
     out = paper_settings(problem, algorithm, dim)
     if problem in ("path", "curve") and algorithm == "lshade":
@@ -132,6 +144,8 @@ def algorithm_defaults(problem: str, algorithm: str, dim: int | None = None) -> 
             out["max_evaluations"] = KNEE_SOLVED_BUDGET
         elif dim == 13:  # the four-bar formulation
             out.update(KNEE4_LSHADE)
+        if suite:
+            out["max_evaluations"] = KNEE_SUITE_BUDGET
     if problem == "biped" and algorithm == "lshade" and dim == 17:
         out["max_evaluations"] = BIPED_SOLVED_BUDGET
         out["polish_share"] = BIPED_SOLVED_POLISH_SHARE

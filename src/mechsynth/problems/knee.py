@@ -167,6 +167,7 @@ from .constraints import ConstraintSet, Declared
 from .knee_data import TABLE1_TARGETS, TABLE4_DESIGN, TABLE4_NOTES, TABLE4_PRINTED, TABLE5_POINTS
 from .knee_ends import solve_stroke_ends
 from .knee_suite import (
+    GAIT_TERMS,
     LIMITS,
     OBJECTIVE_TERMS,
     SUITE_CONSTRAINTS,
@@ -641,7 +642,12 @@ class KneeProblem(Problem):
     objective : str or mapping, optional
         ``"polode"`` (default, also for None: seed 000's Σ|ICR − P_d|²), another term of
         :data:`~mechsynth.problems.knee_suite.OBJECTIVE_TERMS`, or a weighted sum
-        ``{term: weight}`` (each term minimised, in its own unit).
+        ``{term: weight}`` (each term minimised, in its own unit).  ``"gait"``
+        (with ``suite.gait``; ``mechsynth run knee --targets gait``) replaces
+        Radcliffe's six points by the normative gait's stance load lines: the RMS
+        distance (mm) of the ICR, at each stance sample's knee flexion, from the
+        line from the foot's contact to the hip
+        (:func:`~mechsynth.problems.knee_suite._stance_load_lines`).
 
     Raises
     ------
@@ -928,9 +934,11 @@ class KneeProblem(Problem):
         if not any(v > 0.0 for v in obj.values()):
             raise ValueError("knee: setting 'objective': at least one weight must be > 0, "
                              f"got {objective!r}")
-        if "toe_clearance" in obj and self.suite.gait is None:
-            raise ValueError("knee: setting 'objective': 'toe_clearance' needs suite.gait "
-                             "(a hip/knee trajectory with its source)")
+        for k in GAIT_TERMS:
+            if k in obj and self.suite.gait is None:
+                raise ValueError(f"knee: setting 'objective': {k!r} needs suite.gait "
+                                 "(a hip/knee trajectory with its source, e.g. "
+                                 "\"schwartz2008\")")
         self.objective = obj
         #: True when :meth:`evaluate` computes the knee suite (a suite constraint or term)
         self.suite_active = bool(out) or set(obj) != {"polode"}
@@ -1171,9 +1179,10 @@ class KneeProblem(Problem):
         if bad or not terms:
             raise ValueError(f"knee: objective term(s) {bad or terms!r} unknown; allowed: "
                              f"{', '.join(OBJECTIVE_TERMS)}")
-        if "toe_clearance" in terms and self.suite.gait is None:
-            raise ValueError("knee: objective term 'toe_clearance' needs suite.gait "
-                             "(a hip/knee trajectory, e.g. \"schwartz2008\")")
+        for k in GAIT_TERMS:
+            if k in terms and self.suite.gait is None:
+                raise ValueError(f"knee: objective term {k!r} needs suite.gait "
+                                 "(a hip/knee trajectory, e.g. \"schwartz2008\")")
         X = np.atleast_2d(np.asarray(X, dtype=float))
         if X.shape[1] != self.dim:
             raise DesignError(f"{self.name}: a design has {self.dim} variables, "
@@ -1407,7 +1416,10 @@ class KneeProblem(Problem):
         r1, r2, r3, r4 = (float(v) for v in x[:4])
         metrics: dict[str, float | None] = {
             "objective": f,
-            "rms": math.sqrt(f / N_POINTS) if fin else math.inf,
+            # the polode's RMS distance: of f itself when f is the polode (eq. 18)
+            "rms": (math.sqrt(f / N_POINTS) if fin else math.inf) if self.objective == {
+                "polode": 1.0} else (float(np.sqrt(np.mean(d ** 2))) if np.isfinite(d).all()
+                                     else math.inf),
             "mean_distance": float(d.mean()) if fin else math.inf,
             "max_distance": float(d.max()) if fin else math.inf,
             "seed_error": float(seed_error(f, self.n_individuals)),
@@ -1481,7 +1493,18 @@ class KneeProblem(Problem):
         notes = [f"the ICR at precision point {p.index} is not finite (the lower loop does not "
                  "assemble there, or crank and rocker are parallel)"
                  for p in points if p.generated is None]
-        return DesignReport(metrics=metrics, headline="rms", metric_units=units, points=points,
+        terms = [k for k, w in self.objective.items() if w > 0.0]
+        headline = "rms"
+        if terms != ["polode"]:
+            units["objective"] = (TERM_DISPLAY[terms[0]][1] if len(terms) == 1
+                                  else "weighted sum of the terms' units")
+            if "polode" not in terms:
+                notes.append("the precision points are Radcliffe's six (Table 1), shown for "
+                             "comparison: the objective does not read them "
+                             f"({', '.join(terms)})")
+        if terms == ["gait"]:
+            headline = "gait_rms_mm"
+        return DesignReport(metrics=metrics, headline=headline, metric_units=units, points=points,
                             curves=curves, poses=poses,
                             constraints=constraint_rows(self.constraints, ev.g[0]),
                             notes=notes, details=details)
@@ -1494,7 +1517,8 @@ class KneeProblem(Problem):
         "stability_mm", "zone_min_mm", "max_flexion_deg", "transmission_flexion_deg",
         "clearance_gain_mm", "clearance_gain_max_mm", "envelope_above_mm", "envelope_below_mm",
         "system_height_mm", "envelope_outside_mm", "iso_lever_arm_mm", "toe_clearance_min_mm",
-        "toe_clearance_single_axis_mm",
+        "toe_clearance_single_axis_mm", "gait_rms_mm", "gait_offset_min_mm",
+        "gait_offset_max_mm",
     )
 
     def _suite_report(self, x: NDArray[np.float64]) -> tuple[dict[str, float | None],
@@ -1625,6 +1649,26 @@ class KneeProblem(Problem):
                                "toe_clearance_single_axis_mm": [
                                    num(float(v)) for v in su.toe_clearance_single[0]]
                                if su.toe_clearance_single is not None else None}
+        if (su.gait_offset is not None and su.gait_icr is not None and su.gait_hip is not None
+                and su.gait_heel_contact is not None and "gait" in details):
+            heel_c = su.gait_heel_contact
+            details["gait"]["load_lines"] = {
+                "reading": "stance samples (before toe-off): the load line runs from the foot's "
+                           "contact point (heel while the shank's distal end is forward of "
+                           "vertical, toe after) to the hip; offset = the ICR's distance from "
+                           "it, posterior positive (Radcliffe 1994, as seed 000 cites him: "
+                           "the load line should pass through the ICR); "
+                           "knee_suite._stance_load_lines",
+                "cycle_pct": [float(v) for v in np.asarray(su.gait_cycle_pct)],
+                "flexion_deg": [float(v) for v in np.asarray(su.gait_flexion_deg)],
+                "contact": ["heel" if c else "toe" for c in heel_c],
+                "offset_mm": [num(float(v)) for v in su.gait_offset[0]],
+                "icr": [pt(z) for z in su.gait_icr[0]],
+                "hip": [pt(z) for z in su.gait_hip[0]],
+                "margin_mm": st.gait_margin_mm,
+                "rms_mm": num(float(np.asarray(su.gait_rms)[0])) if su.gait_rms is not None
+                else None,
+            }
         return metrics, units, details
 
     # ------------------------------------------------------------- animation
@@ -1710,6 +1754,8 @@ def _objective_term(su: SuiteResult, term: str) -> NDArray[np.float64]:
         return -v if v is not None else np.full(su.n, np.nan)
     if term == "height":
         return su.system_height()
+    if term == "gait":
+        return su.gait_rms if su.gait_rms is not None else np.full(su.n, np.nan)
     raise KeyError(term)  # pragma: no cover - validated in the constructor
 
 

@@ -12,6 +12,11 @@ loop over designs), what decides whether a knee can be fitted:
   hip) and the push-off line (toe → hip), each moved at the hip by the hip
   moment the amputee can apply over the body weight; the ICR's signed margin to
   the zone at each flexion;
+* **the gait's load lines** — at each stance sample of a gait trajectory
+  (``gait``), the ICR's offset from the load line (foot contact → hip) at the
+  sample's knee flexion: the targets of ``objective = "gait"``
+  (``mechsynth run knee --targets gait``), built from the knee-flexion curve
+  instead of Radcliffe's six polode points (:func:`_stance_load_lines`);
 * **toe clearance** — the hip-to-toe distance over flexion against a
   single-axis knee at the same alignment (the *shortening gain*), and the
   minimum toe clearance in swing for a hip/knee trajectory the user gives;
@@ -94,6 +99,16 @@ Normative numbers and their sources
   was read and its limits are in :mod:`~mechsynth.problems.gait_data`); toe-off
   at 60 % (Perry 1992).  A trajectory the user gives (a table with its
   ``source``) replaces it.
+* Load lines through the ICR: Radcliffe (1994) as seed 000 cites him (its
+  section 1: "the load lines of the foot's support force must pass through the
+  instant centre" of the coupler relative to the fixed link; the seed's
+  reference list does not give the work, commonly cited as Radcliffe C. W.
+  (1994), Four-bar linkage prosthetic knee mechanisms: kinematics, alignment
+  and prescription criteria, Prosthet. Orthot. Int. 18(3): 159–173).  The
+  contact rule (a rigid foot bears on its heel, then its toe) and the load line
+  through the hip (as in the zone, with no hip moment) are mechsynth's reading,
+  :func:`_stance_load_lines`; ``gait_margin_mm`` asks for the ICR that far
+  posterior of each line instead of on it.
 * ISO 10328 (structural testing of lower-limb prostheses): its test load lines'
   offsets are **not** typed in (the standard's text is not at hand).  The
   effective knee centre is read kinematically as the ICR in full extension, and
@@ -131,6 +146,7 @@ from ..kinematics.compile import Motion, Program
 __all__ = [
     "ACTIVITIES_DEG",
     "FOOT_RATIO",
+    "GAIT_TERMS",
     "LIMITS",
     "NORMATIVE_GAITS",
     "OBJECTIVE_TERMS",
@@ -187,7 +203,12 @@ OBJECTIVE_TERMS: dict[str, str] = {
     "clearance": "-(shortening gain at the swing flexion) (mm)",
     "toe_clearance": "-(minimum toe clearance in swing) (mm), needs a gait trajectory",
     "height": "system height of the envelope, above plus below the reference (mm)",
+    "gait": "RMS of the ICR's offset from the stance load lines of suite.gait, less "
+            "suite.gait_margin_mm (mm), Radcliffe 1994; needs a gait trajectory",
 }
+
+#: the objective terms that need a gait trajectory (``suite.gait``)
+GAIT_TERMS = ("toe_clearance", "gait")
 
 #: how a designer reads each objective term: (label, unit, sign, better); the value
 #: shown is ``sign × term`` (``polode``: the RMS distance, sqrt(term / points)).
@@ -199,6 +220,7 @@ TERM_DISPLAY: dict[str, tuple[str, str, float, str]] = {
     "clearance": ("shortening gain at swing", "mm", -1.0, "higher"),
     "toe_clearance": ("least toe clearance, swing", "mm", -1.0, "higher"),
     "height": ("system height", "mm", 1.0, "lower"),
+    "gait": ("gait load-line RMS", "mm", 1.0, "lower"),
 }
 
 #: normative gait trajectories shipped with mechsynth (``suite.gait = NAME``).
@@ -500,6 +522,7 @@ class KneeSuiteSettings:
     envelope_flexion_deg: float | None = None
     load_line_offsets_mm: tuple[float, float] = (0.0, 0.0)
     gait: GaitTrajectory | None = None
+    gait_margin_mm: float = 0.0
 
     # ------------------------------------------------------------ resolved
     @property
@@ -577,7 +600,7 @@ class KneeSuiteSettings:
             return _num(where, k, v, positive=True)
         if k in ("heel_mm", "hip_moment_Nm"):
             return None if (v is None and k == "heel_mm") else _num(where, k, v, nonneg=True)
-        if k == "alignment_offset_mm":
+        if k in ("alignment_offset_mm", "gait_margin_mm"):
             return _num(where, k, v, lo=-500.0, hi=500.0)
         if k == "proximal_deg":
             return _num(where, k, v, lo=-360.0, hi=360.0)
@@ -701,6 +724,15 @@ class SuiteResult:
     toe_clearance_single_min: FloatArray | None = None  #: (n,)
     toe_clearance: FloatArray | None = None  #: (n, T) over the trajectory
     toe_clearance_single: FloatArray | None = None  #: (n, T)
+    #: the stance samples of the gait (S,) and the ICR against their load lines
+    #: (:func:`_stance_load_lines`), when ``settings.gait`` is set
+    gait_cycle_pct: FloatArray | None = None  #: (S,)
+    gait_flexion_deg: FloatArray | None = None  #: (S,)
+    gait_heel_contact: NDArray[np.bool_] | None = None  #: (S,) heel (True) or toe on the floor
+    gait_icr: ComplexArray | None = None  #: (n, S)
+    gait_hip: ComplexArray | None = None  #: (n, S)
+    gait_offset: FloatArray | None = None  #: (n, S) ICR posterior of the load line (mm)
+    gait_rms: FloatArray | None = None  #: (n,) RMS of gait_offset - gait_margin_mm (mm)
 
     @property
     def n(self) -> int:
@@ -775,6 +807,14 @@ class SuiteResult:
         if self.toe_clearance_min is not None and self.toe_clearance_single_min is not None:
             out["toe_clearance_min_mm"] = self.toe_clearance_min
             out["toe_clearance_single_axis_mm"] = self.toe_clearance_single_min
+        if self.gait_rms is not None and self.gait_offset is not None:
+            out["gait_rms_mm"] = self.gait_rms
+            with np.errstate(**_QUIET):
+                bad = np.isnan(self.gait_offset).any(axis=1)
+                lo = self.gait_offset.min(axis=1) if self.gait_offset.shape[1] else self.gait_rms
+                hi = self.gait_offset.max(axis=1) if self.gait_offset.shape[1] else self.gait_rms
+            out["gait_offset_min_mm"] = np.where(bad, np.nan, lo)
+            out["gait_offset_max_mm"] = np.where(bad, np.nan, hi)
         return out
 
     def anatomical(self, z: ArrayLike, i: int | slice = slice(None)) -> ComplexArray:
@@ -1005,48 +1045,58 @@ def _suite(program: Program, X: FloatArray, q0: FloatArray, s: KneeSuiteSettings
         Phi[rows[has], np.minimum(put[has] + 1, K + 1)], Phi[rows[has], put[has]])
     OFF = 4.0 * BIG
     flat = (Phi + OFF * rows[:, None]).ravel()
-    qry = fgrid[None, :] + OFF * rows[:, None]
-    pos = np.searchsorted(flat, qry.ravel(), side="right").reshape(n, J) - 1
-    pos -= (K + 2) * rows[:, None]
-    i0 = np.clip(pos, 0, K)
-    i1 = i0 + 1
-    P0 = np.take_along_axis(Phi, i0, axis=1)
-    P1 = np.take_along_axis(Phi, i1, axis=1)
-    T0_ = np.take_along_axis(T, i0, axis=1)
-    T1_ = np.take_along_axis(T, i1, axis=1)
-    den = P1 - P0
-    frac = np.where((den > 0) & (P1 < BIG), (fgrid[None, :] - P0) / np.where(den > 0, den, 1.0),
-                    0.0)
-    frac = np.clip(frac, 0.0, 1.0)
-    tq = T0_ + frac * (T1_ - T0_)
-    valid = has[:, None] & (fgrid[None, :] <= phi_star[:, None] + 1e-12)
-    tq = np.where(valid, tq, 0.0)
-    # one Newton step on dphi/dt
-    m1 = program(X, q0[:, None] + dirs[:, None] * tq)
-    r1 = _rel(m1, thigh, shank)
-    f1 = fgrid[None, :] + _wrap(sg * (r1 - rel0[:, None]) - fgrid[None, :])
-    w1 = sg * dirs[:, None] * _omega(m1, thigh, shank)
-    corr = (fgrid[None, :] - f1) / w1
-    tn = np.where(np.isfinite(corr), tq + corr, tq)
-    tn = np.clip(tn, np.minimum(T0_, T1_), np.maximum(T0_, T1_))
-    tn[:, 0] = 0.0
-    tn = np.where(valid, tn, 0.0)
+
+    def inputs_at(fq: FloatArray) -> tuple[FloatArray, NDArray[np.bool_]]:
+        """Inputs (from ``q0``, along ``dirs``) at the flexions ``fq`` (F,) rad, and
+        where they are reached: interpolation on the valid samples and one Newton
+        step on dphi/dt; flexion 0 is exactly ``q0``."""
+        F = fq.size
+        qry = fq[None, :] + OFF * rows[:, None]
+        pos = np.searchsorted(flat, qry.ravel(), side="right").reshape(n, F) - 1
+        pos -= (K + 2) * rows[:, None]
+        i0 = np.clip(pos, 0, K)
+        i1 = i0 + 1
+        P0 = np.take_along_axis(Phi, i0, axis=1)
+        P1 = np.take_along_axis(Phi, i1, axis=1)
+        T0_ = np.take_along_axis(T, i0, axis=1)
+        T1_ = np.take_along_axis(T, i1, axis=1)
+        den = P1 - P0
+        frac = np.where((den > 0) & (P1 < BIG),
+                        (fq[None, :] - P0) / np.where(den > 0, den, 1.0), 0.0)
+        frac = np.clip(frac, 0.0, 1.0)
+        tq = T0_ + frac * (T1_ - T0_)
+        ok = has[:, None] & (fq[None, :] >= 0.0) & (fq[None, :] <= phi_star[:, None] + 1e-12)
+        tq = np.where(ok, tq, 0.0)
+        # one Newton step on dphi/dt
+        m1 = program(X, q0[:, None] + dirs[:, None] * tq)
+        r1 = _rel(m1, thigh, shank)
+        f1 = fq[None, :] + _wrap(sg * (r1 - rel0[:, None]) - fq[None, :])
+        w1 = sg * dirs[:, None] * _omega(m1, thigh, shank)
+        corr = (fq[None, :] - f1) / w1
+        tn = np.where(np.isfinite(corr), tq + corr, tq)
+        tn = np.clip(tn, np.minimum(T0_, T1_), np.maximum(T0_, T1_))
+        tn[:, fq == 0.0] = 0.0
+        return np.where(ok, tn, 0.0), ok
+
+    tn, valid = inputs_at(fgrid)
     mf = program(X, q0[:, None] + dirs[:, None] * tn)
     relf = _rel(mf, thigh, shank)
     rot = np.exp(1j * (relf - rel0[:, None]))  # the thigh's rotation relative to the shank
 
-    # ---- into the shank frame
+    # ---- into the shank frame (at full extension: column 0 of the grid)
     if shank == "ground":
-        def to_shank(z: ComplexArray) -> ComplexArray:
-            return z
+        def shank_map(mm: Motion) -> Any:
+            return lambda z: z
     else:
         s1 = program._link_frame(shank)[0]
-        zs = mf.point(s1)
-        ps = mf.link_angle(shank)
-        turn = np.exp(1j * (ps[:, :1] - ps))
+        zs0 = mf.point(s1)[:, :1]
+        ps0 = mf.link_angle(shank)[:, :1]
 
-        def to_shank(z: ComplexArray) -> ComplexArray:
-            return zs[:, :1] + turn * (z - zs)
+        def shank_map(mm: Motion) -> Any:
+            zs = mm.point(s1)
+            turn = np.exp(1j * (ps0 - mm.link_angle(shank)))
+            return lambda z: zs0 + turn * (z - zs)
+    to_shank = shank_map(mf)
 
     nan_c = complex(np.nan, np.nan)
 
@@ -1094,6 +1144,12 @@ def _suite(program: Program, X: FloatArray, q0: FloatArray, s: KneeSuiteSettings
     heel_m = sg * ((icr - heel[:, None]) * np.conj(eh)).imag
     toe_m = -sg * ((icr - toe[:, None]) * np.conj(et)).imag
     zone = np.minimum(heel_m, toe_m)
+
+    # the stance load lines of the gait (Radcliffe 1994, as seed 000 cites him)
+    gait_parts: dict[str, Any] = {}
+    if s.gait is not None:
+        gait_parts = _stance_load_lines(program, X, q0, dirs, s, inputs_at, shank_map,
+                                        rel0, th0[:, :1], hip0, heel, toe)
 
     # toe clearance against a single-axis knee at K
     hip_sa = masked(kr[:, None] + rot * (hip0 - kr)[:, None])
@@ -1149,6 +1205,7 @@ def _suite(program: Program, X: FloatArray, q0: FloatArray, s: KneeSuiteSettings
         hip_toe_single=np.where(valid, hip_toe_sa, np.nan), gain=np.where(valid, gain, np.nan),
         thigh_origin=th0, env_box=box, env_fit=fit, iso_centre=iso_c, iso_lever=lever,
         joints={k: masked(v) for k, v in joints.items()} if keep_joints else None,
+        **gait_parts,
     )
     if s.gait is not None:
         tc, tcs = swing_toe_clearance(res, s.gait)
@@ -1157,6 +1214,61 @@ def _suite(program: Program, X: FloatArray, q0: FloatArray, s: KneeSuiteSettings
         res.toe_clearance_min = _min_or_nan(tc[:, swing])
         res.toe_clearance_single_min = _min_or_nan(tcs[:, swing])
     return res
+
+
+def _stance_load_lines(program: Program, X: FloatArray, q0: FloatArray, dirs: FloatArray,
+                       s: KneeSuiteSettings, inputs_at: Any, shank_map: Any,
+                       rel0: FloatArray, th0_ext: ComplexArray, hip0: ComplexArray,
+                       heel: ComplexArray, toe: ComplexArray) -> dict[str, Any]:
+    """The ICR's offset from the load line at each stance sample of ``s.gait``.
+
+    At each sample of the gait cycle before toe-off the knee is flexed by the
+    trajectory's knee flexion φ_k and the shank inclined by γ_k = (thigh forward
+    of vertical) − φ_k (distal end forward for γ_k > 0).  The foot is rigid on
+    the shank (as everywhere in the suite), so it bears on the floor at its
+    heel while γ_k ≥ 0 and at its toe while γ_k < 0.  The load line runs from
+    that contact point to the hip (the line Radcliffe's zone is drawn from,
+    with no hip moment); the hip is the design's, carried by the thigh link to
+    φ_k (inputs at the exact flexions, :func:`_suite`'s ``inputs_at``).  The
+    offset is the ICR's distance from that line, posterior positive (the load
+    then extends the knee), in the shank frame.
+
+    Returns
+    -------
+    dict
+        The :class:`SuiteResult` fields ``gait_cycle_pct``, ``gait_flexion_deg``,
+        ``gait_heel_contact`` (S,), ``gait_icr``, ``gait_hip``, ``gait_offset``
+        (n, S; NaN where φ_k is not reached) and ``gait_rms`` (n,): the RMS of
+        ``gait_offset − s.gait_margin_mm`` (NaN if any sample is not reached).
+    """
+    g = s.gait
+    assert g is not None
+    sg = float(s.flexion_sign)
+    thigh, shank = s.thigh_link, s.shank_link
+    stance = g.cycle_pct < g.swing_from_pct
+    phi = np.radians(g.knee_flexion_deg[stance])
+    gamma = np.radians(g.hip_flexion_deg[stance]) - phi
+    heel_contact = gamma >= 0.0
+    tg, reached = inputs_at(phi)
+    mg = program(X, q0[:, None] + dirs[:, None] * tg)
+    to_g = shank_map(mg)
+    rot = np.exp(1j * (_rel(mg, thigh, shank) - rel0[:, None]))
+    icr = to_g(mg.instant_centre(thigh, shank))
+    j1 = program._link_frame(thigh)[0]
+    hip = to_g(mg.point(j1)) + rot * (hip0[:, None] - th0_ext)
+    contact = np.where(heel_contact[None, :], heel[:, None], toe[:, None])
+    nan_c = complex(np.nan, np.nan)
+    with np.errstate(**_QUIET):
+        r = hip - contact
+        e = r / np.abs(r)
+        off = sg * ((icr - contact) * np.conj(e)).imag
+        off = np.where(reached, off, np.nan)
+        rms = (np.sqrt(np.mean((off - s.gait_margin_mm) ** 2, axis=1)) if phi.size
+               else np.full(X.shape[0], np.nan))
+    return {"gait_cycle_pct": g.cycle_pct[stance], "gait_flexion_deg": np.degrees(phi),
+            "gait_heel_contact": heel_contact,
+            "gait_icr": np.where(reached, icr, nan_c), "gait_hip": np.where(reached, hip, nan_c),
+            "gait_offset": off, "gait_rms": rms}
 
 
 def _min_or_nan(a: FloatArray) -> FloatArray:

@@ -210,6 +210,15 @@ def plot_knee(report: Mapping[str, Any] | DesignReport, path: str | os.PathLike[
             label="posterior of the moved heel line")
     ax.axhline(0.0, color="0.5", lw=0.8)
     ax.axvspan(0.0, 15.0, color="0.9", zorder=0, label="stance 0–15°")
+    lines = (rep.details.get("knee_suite", {}).get("gait") or {}).get("load_lines")
+    if lines:
+        gf = np.array(lines["flexion_deg"], dtype=float)
+        go = _arr(lines["offset_mm"])
+        heel_c = np.array([c == "heel" for c in lines["contact"]], dtype=bool)
+        for m_, lab, col in ((heel_c, "heel", "tab:red"), (~heel_c, "toe", "tab:blue")):
+            if m_.any():
+                ax.scatter(gf[m_], go[m_], s=12, color=col, marker="x", lw=0.9, zorder=4,
+                           label=f"ICR posterior of the gait's load line ({lab} on the floor)")
     cons = rep.details.get("settings", {}).get("suite_constraints", {}) or {}
     if "alpha_min_mm" in cons:
         ax.axhline(cons["alpha_min_mm"], color="k", ls=":", lw=1.0,
