@@ -265,7 +265,7 @@ def test_the_pareto_set_searches_its_polode_end(tmp_path):
 
     res = trace_pareto(["polode", "stability"], problem_settings={"stroke_ends": "solved"},
                        seed=2, max_evaluations=9000, feasibility_evaluations=4000,
-                       out_dir=tmp_path, plot=False)
+                       out_dir=tmp_path, plot=False, levels=0)
     end = res.algorithm_settings["polode_end"]
     assert end["variables"] == ["r8", "r10"] and 1 <= end["kept"] <= end["designs"]
     # the polode end comes out of the search's budget, not on top of it

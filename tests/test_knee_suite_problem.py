@@ -125,6 +125,7 @@ BAD: list[tuple[dict[str, Any], str]] = [
      "setting 'objective.stability' must be a finite number"),
     ({"objective": "toe_clearance"}, "'toe_clearance' needs suite.gait"),
     ({"objective": "gait"}, "'gait' needs suite.gait"),
+    ({"suite_constraints": {"gait_rms_max_mm": 50}}, "'gait_rms_max_mm' needs suite.gait"),
     ({"suite": {"gait": "schwartz2008", "gait_margin_mm": "x"}},
      "'gait_margin_mm' must be a number in [-500, 500]"),
 ]
@@ -263,6 +264,10 @@ def test_gait_objective_is_the_suites_load_line_rms() -> None:
     # the seed problem's report is unchanged in these
     q = KneeProblem()
     assert q.report(table4(q)).headline == "rms"
+    # and as a constraint: RMS - bound <= 0
+    c = KneeProblem(suite={"gait": "schwartz2008"}, suite_constraints={"gait_rms_max_mm": 50.0})
+    g = c.evaluate(X).g[:, c.constraint_names.index("knee_gait_load_lines")]
+    np.testing.assert_allclose(g[fin], su.gait_rms[fin] - 50.0, rtol=1e-12)
 
 
 def test_cli_run_knee_targets_gait(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -158,3 +158,47 @@ def test_evaluate_terms_agrees_with_evaluate():
         np.testing.assert_array_equal(F[:, k], single.f)
     with pytest.raises(ValueError, match="unknown"):
         p.evaluate_terms(X[:2], ["polode", "nope"])
+
+
+def test_auto_levels_where_they_can_be_traced():
+    """``levels="auto"``: DEFAULT_LEVELS where the polode, a term a suite constraint
+    bounds and the anchors are there; none otherwise; a number is checked."""
+    from mechsynth.pareto import DEFAULT_LEVELS, _level_term
+
+    assert _level_term(["polode", "stability", "clearance"], "auto", True, 40_000) == (
+        "stability", DEFAULT_LEVELS)
+    assert _level_term(["polode", "clearance"], "auto", True, 40_000) == ("clearance",
+                                                                        DEFAULT_LEVELS)
+    assert _level_term(["polode", "stability"], "auto", False, 40_000) == (None, 0)
+    assert _level_term(["polode", "stability"], "auto", True, 40_000, fourbar=True) == (
+        None, 0)
+    assert _level_term(["polode", "stability"], 2, True, 40_000, fourbar=True) == (
+        "stability", 2)
+    assert _level_term(["polode", "height"], "auto", True, 40_000) == (None, 0)
+    assert _level_term(["stability", "clearance"], "auto", True, 40_000) == (None, 0)
+    assert _level_term(["polode", "stability"], 0, True, 40_000) == (None, 0)
+    assert _level_term(["polode", "stability"], 3, True, 40_000) == ("stability", 3)
+    with pytest.raises(UserError, match="integer >= 0 or 'auto'"):
+        _level_term(["polode", "stability"], "many", True, 40_000)
+
+
+def test_the_six_bar_front_runs_its_auto_levels(traced, tmp_path):
+    # the four-bar's front (traced) runs none
+    assert "levels" not in traced[0].algorithm_settings
+    res = trace_pareto(["polode", "stability"], problem_settings={"stroke_ends": "solved"},
+                       seed=2, max_evaluations=9000, feasibility_evaluations=4000,
+                       level_evaluations=1000, out_dir=tmp_path, plot=False)
+    rows = res.algorithm_settings["levels"]
+    assert len(rows) == 4 and all(r["constraint"] == "alpha_min_mm" for r in rows)
+    lv = [r["level"] for r in rows]
+    assert lv == sorted(lv)
+    # denser near the polode end: the gaps grow (LEVEL_SPACING = 2)
+    assert np.all(np.diff(np.diff(lv)) > 0)
+
+
+def test_cli_levels_option(tmp_path, capsys):
+    from mechsynth.cli import main
+
+    assert main(["front", "knee", "--objectives", "polode,stability", "--levels", "few",
+                 "--out", str(tmp_path)]) == 2
+    assert "is not 'auto' or an integer >= 0" in capsys.readouterr().err

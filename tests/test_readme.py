@@ -132,7 +132,8 @@ def budgeted(cmd: str) -> str:
     if words[:3] == ["mechsynth", "front", "knee"] and "--levels" in words:
         return cmd + " --max-evals 14000 --level-evals 1000"  # the least budgets
     if words[:3] == ["mechsynth", "front", "knee"] and "--objectives" in words:
-        return cmd + " --max-evals 14000"  # the term anchors' least budget
+        # the term anchors' least budget, and the least of the default ε levels
+        return cmd + " --max-evals 14000 --level-evals 1000"
     if words[:3] == ["mechsynth", "front", "knee"]:
         return cmd + " --bounds 60,80 --max-evals 4000"
     if words[:2] == ["mechsynth", "animate"] and "--frames" not in words:

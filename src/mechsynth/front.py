@@ -922,6 +922,22 @@ class _Display:
             self.progress.stop()
 
 
+class _LevelsType(click.ParamType):
+    """``--levels``: ``auto`` or an integer >= 0."""
+
+    name = "auto|N"
+
+    def convert(self, value: Any, param: Any, ctx: Any) -> int | str:
+        if isinstance(value, int) and not isinstance(value, bool) and value >= 0:
+            return value
+        text = str(value).strip().lower()
+        if text == "auto":
+            return "auto"
+        if text.isdigit():
+            return int(text)
+        self.fail(f"{value!r} is not 'auto' or an integer >= 0", param, ctx)
+
+
 @click.command("front", context_settings={"help_option_names": ["-h", "--help"]})
 @click.argument("problem_name", metavar="PROBLEM")
 @click.option("--min", "minimum", type=float, help="Smallest link length bound L [mm] (40).")
@@ -956,10 +972,12 @@ class _Display:
 @click.option("--formulation", type=click.Choice(["default", "paper", "fourbar"]),
               help="With --objectives: the knee formulation (fourbar: the plain four-bar "
                    "knee).")
-@click.option("--levels", type=click.IntRange(min=0), default=0, show_default=True,
+@click.option("--levels", type=_LevelsType(), default="auto", show_default=True,
               help="With --objectives: epsilon-constraint levels between the polode end and "
                    "the first bounded term's anchor (one lshade run of the polode each, "
-                   "40,000 evaluations on top of --max-evals), to fill the front's middle.")
+                   "--level-evals on top of --max-evals), to fill the front's middle; auto: "
+                   "4 on the six-bar where the polode, a term a suite constraint bounds and "
+                   "the anchors are there, else none.")
 @click.option("--level-evals", type=click.IntRange(min=1000), default=40_000,
               show_default=True, help="With --levels: the evaluations of each level.")
 @click.option("--stroke-ends", type=click.Choice(["variables", "solved"]),
@@ -975,7 +993,7 @@ def front_command(problem_name: str, minimum: float | None, maximum: float | Non
                   max_time: float | None, pivot_ratio: float, out: str, resume: bool,
                   no_warm_start: bool, quiet: bool, objectives: str | None, seed: int,
                   pop_size: int | None, no_anchors: bool, formulation: str | None,
-                  levels: int, level_evals: int, stroke_ends: str | None,
+                  levels: int | str, level_evals: int, stroke_ends: str | None,
                   problem_file: str | None) -> None:
     """Trade-off between ICR error and size envelope: optimise PROBLEM (knee) at each L.
 
@@ -1057,7 +1075,7 @@ def front_command(problem_name: str, minimum: float | None, maximum: float | Non
 def _pareto_command(problem_name: str, objectives: str, seed: int, max_evals: int | None,
                     pop_size: int | None, no_anchors: bool, formulation: str | None,
                     problem_file: str | None, out: str, quiet: bool,
-                    stroke_ends: str | None = None, levels: int = 0,
+                    stroke_ends: str | None = None, levels: int | str = "auto",
                     level_evals: int = 40_000) -> None:
     """``front PROBLEM --objectives ...``: the Pareto set (:mod:`mechsynth.pareto`)."""
     from .pareto import DEFAULT_PARETO_EVALUATIONS, PARETO_PROBLEMS, trace_pareto

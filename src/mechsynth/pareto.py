@@ -39,12 +39,16 @@ constraint:
    beats by more than 1e-3 of the anchors' spread in every term (additive
    ε-dominance, Laumanns et al. 2002) go on as seeds; without that, near-copies
    with α in metres filled half the front (measured);
-4. with ``levels = N`` (default 0), N *ε-constraint levels* (Haimes et al.
-   1971): lshade runs of the polode under a bound on the first objective term
-   that a suite constraint can bound (``TERM_CONSTRAINTS``; stability: α ≥
-   level), the levels evenly between the polode end's value and that term's
-   anchor, each seeded with the previous level's design, the polode end and the
-   anchor, ``level_evaluations`` each on top of ``max_evaluations``;
+4. *ε-constraint levels* (Haimes et al. 1971; ``levels = "auto"``, the
+   default: :data:`DEFAULT_LEVELS` on the six-bar wherever the polode, a term
+   that a suite constraint can bound and the anchors are there; ``levels = N``
+   for N, 0 for none): lshade runs of the polode under a bound on the first such term
+   (``TERM_CONSTRAINTS``; stability: α ≥ level), the levels between the polode
+   end's value and that term's anchor, denser near the polode end
+   (:data:`LEVEL_SPACING`), each seeded with the previous level's design, the
+   polode end and the anchor, ``level_evaluations`` each on top of
+   ``max_evaluations``.  Without them the Watt I's set had no design between
+   the polode end (41.92 mm) and 200 mm (README);
 5. the multi-objective search (:class:`~mechsynth.algorithms.gde3.GDE3`, Deb's
    rule, so that a seeded feasible design is never replaced by an infeasible
    one) from a population holding every anchor, the polode end's designs and
@@ -97,6 +101,7 @@ __all__ = [
     "DEFAULT_ANCHOR_SHARE",
     "DEFAULT_END_SHARE",
     "DEFAULT_FEASIBILITY_EVALUATIONS",
+    "DEFAULT_LEVELS",
     "DEFAULT_LEVEL_EVALUATIONS",
     "DEFAULT_PARETO_EVALUATIONS",
     "PARETO_PROBLEMS",
@@ -116,6 +121,15 @@ DEFAULT_FEASIBILITY_EVALUATIONS = 150_000
 #: share of the search budget for the polode end (the variables the polode does not
 #: read, around the feasibility anchor), where the problem declares such variables.
 DEFAULT_END_SHARE = 0.25
+#: the ε levels lie at ``start + (end − start)·u**LEVEL_SPACING``, u = i/(N + 1):
+#: denser near the polode end, where the polode's RMS rises fastest with the bound
+#: (measured on the Watt I, README: evenly spaced, 4 levels reached RMS 119-192 mm;
+#: these, 60-181 mm).
+LEVEL_SPACING = 2.0
+
+#: ε levels of ``levels = "auto"`` (where levels can be traced).
+DEFAULT_LEVELS = 4
+
 #: budget of each ε-constraint level (``levels``), not counted in ``max_evaluations``.
 DEFAULT_LEVEL_EVALUATIONS = 40_000
 SCHEMA = "mechsynth-pareto/1"
@@ -240,7 +254,7 @@ def trace_pareto(
     out_dir: str | os.PathLike[str] = "out",
     progress: Callable[[dict[str, Any]], None] | None = None,
     plot: bool = True,
-    levels: int = 0,
+    levels: int | str = "auto",
     level_evaluations: int = DEFAULT_LEVEL_EVALUATIONS,
 ) -> ParetoResult:
     """Search the knee for its Pareto set in ``objectives`` and write it.
@@ -280,13 +294,16 @@ def trace_pareto(
         ``{"event": "gen", **algorithm progress}``, ``{"event": "search"}``.
     plot : bool
         Write ``pareto.png``.
-    levels : int
+    levels : int or "auto"
         ε-constraint levels (Haimes et al. 1971) between the polode end and the
         anchor of the first other term that a suite constraint can bound
         (``TERM_CONSTRAINTS``: stability → ``alpha_min_mm``, …): one lshade run
         each on the polode under that term's bound, seeded with the previous
         level's design, the polode end and the term's anchor; their designs seed
-        the search.  0 (default) for none; needs ``anchors``.
+        the search.  ``"auto"`` (default): :data:`DEFAULT_LEVELS` on the six-bar
+        where the objectives hold the polode and such a term and ``anchors`` is
+        on, else none (the four-bar knee's search spans its set without them,
+        README); 0 for none; a number needs ``anchors``.
     level_evaluations : int
         Budget of each level (not counted in ``max_evaluations``).
 
@@ -314,7 +331,9 @@ def trace_pareto(
         raise UserError(f"a Pareto front over objective terms can be traced for problem(s) "
                         f"{', '.join(PARETO_PROBLEMS)} only, not {problem!r}")
     obj = _check_objectives(objectives)
-    level_term = _level_term(obj, levels, anchors, level_evaluations)
+    level_term, levels = _level_term(
+        obj, levels, anchors, level_evaluations,
+        fourbar=(problem_settings or {}).get("formulation") == "fourbar")
     budget = DEFAULT_PARETO_EVALUATIONS if max_evaluations is None else max_evaluations
     if isinstance(budget, bool) or not isinstance(budget, int | np.integer) or budget < 1:
         raise UserError(f"--max-evals: need a positive integer, got {max_evaluations!r}")
@@ -477,15 +496,21 @@ def trace_pareto(
 
 
 def _level_term(obj: Sequence[str], levels: Any, anchors: bool,
-                level_evaluations: Any) -> str | None:
-    """The term the ε levels bound (the first objective a suite constraint bounds), or
-    None without levels; a clear error where levels cannot be traced."""
+                level_evaluations: Any, fourbar: bool = False) -> tuple[str | None, int]:
+    """The term the ε levels bound (the first objective a suite constraint bounds) and
+    how many levels, or (None, 0) without levels; a clear error where levels that were
+    asked for cannot be traced (``"auto"`` traces them only on the six-bar, and only
+    where they can be)."""
     from .problems.knee_suite import TERM_CONSTRAINTS
 
+    if levels == "auto":
+        can = (anchors and not fourbar and "polode" in obj
+               and any(t in TERM_CONSTRAINTS for t in obj))
+        levels = DEFAULT_LEVELS if can else 0
     if isinstance(levels, bool) or not isinstance(levels, int) or levels < 0:
-        raise UserError(f"--levels: need an integer >= 0, got {levels!r}")
+        raise UserError(f"--levels: need an integer >= 0 or 'auto', got {levels!r}")
     if levels == 0:
-        return None
+        return None, 0
     if isinstance(level_evaluations, bool) or not isinstance(level_evaluations, int) or (
             level_evaluations < 1_000):
         raise UserError(f"level evaluations: need an integer >= 1000, got {level_evaluations!r}")
@@ -498,7 +523,7 @@ def _level_term(obj: Sequence[str], levels: Any, anchors: bool,
     if not bounded:
         raise UserError(f"--levels: no term of {', '.join(obj)} can be bounded by a suite "
                         f"constraint (those that can: {', '.join(TERM_CONSTRAINTS)})")
-    return bounded[0]
+    return bounded[0], levels
 
 
 def _levels(prob: Any, problem: str, psettings: Mapping[str, Any], obj: Sequence[str],
@@ -533,7 +558,7 @@ def _levels(prob: Any, problem: str, psettings: Mapping[str, Any], obj: Sequence
     prev = None
     streams = root.spawn(n)
     for i in range(n):
-        level = start + (end - start) * (i + 1) / (n + 1)
+        level = start + (end - start) * ((i + 1) / (n + 1)) ** LEVEL_SPACING
         emit({"event": "level", "term": term, "key": key, "level": level, "index": i, "of": n})
         lp = get_problem(problem, **{**psettings, "suite_constraints": {**cons, key: level}})
         init = seeds if prev is None else np.vstack([prev[None, :], seeds])

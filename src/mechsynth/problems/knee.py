@@ -637,7 +637,8 @@ class KneeProblem(Problem):
     suite_constraints : mapping, optional
         Knee-suite constraints (:data:`~mechsynth.problems.knee_suite.SUITE_CONSTRAINTS`):
         ``alpha_min_mm``, ``zone_margin_min_mm``, ``flexion_min_deg``,
-        ``clearance_gain_min_mm``, ``toe_clearance_min_mm``, ``envelope = true``.
+        ``clearance_gain_min_mm``, ``toe_clearance_min_mm``, ``gait_rms_max_mm``,
+        ``envelope = true``.
         Off by default (the seed problem).
     objective : str or mapping, optional
         ``"polode"`` (default, also for None: seed 000's Σ|ICR − P_d|²), another term of
@@ -909,8 +910,8 @@ class KneeProblem(Problem):
                     out[k] = True
                 continue
             out[k] = finite_setting("knee", f"suite_constraints.{k}", v)
-            if k == "toe_clearance_min_mm" and self.suite.gait is None:
-                raise ValueError("knee: setting 'suite_constraints': 'toe_clearance_min_mm' "
+            if k in ("toe_clearance_min_mm", "gait_rms_max_mm") and self.suite.gait is None:
+                raise ValueError(f"knee: setting 'suite_constraints': {k!r} "
                                  "needs suite.gait (a hip/knee trajectory with its source)")
         self.suite_constraints: dict[str, Any] = out
         if objective is None:
@@ -1129,6 +1130,14 @@ class KneeProblem(Problem):
                          f"toe clearance in swing, trajectory: {src}", "mm",
                          f"{v:g} - minimum toe clearance in swing <= 0 (mm)",
                          lambda p, v=v: v - p.suite.toe_clearance_min))
+        if "gait_rms_max_mm" in c:
+            v = c["gait_rms_max_mm"]
+            src = st.gait.source if st.gait is not None else ""
+            out.append(D("knee_gait_load_lines", "infeasible",
+                         f"stance load lines through the ICR, Radcliffe 1994; trajectory: {src}",
+                         "mm", f"RMS offset of the ICR from the stance load lines - {v:g} <= 0 "
+                         f"(mm; less a margin of {st.gait_margin_mm:g} mm)",
+                         lambda p, v=v: p.suite.gait_rms - v))
         if c.get("envelope"):
             out.append(D("knee_envelope", "infeasible", "envelope (issue 12)", "mm",
                          "largest distance of a joint outside the envelope over the flexion "

@@ -233,6 +233,8 @@ SUITE_CONSTRAINTS: dict[str, str] = {
     "flexion_min_deg": "maximum flexion >= this (deg)",
     "clearance_gain_min_mm": "shortening gain at the swing flexion >= this (mm)",
     "toe_clearance_min_mm": "minimum toe clearance in swing >= this (mm); needs suite.gait",
+    "gait_rms_max_mm": "RMS offset of the ICR from the stance load lines of suite.gait <= "
+                       "this (mm)",
     "envelope": "true: every joint inside suite.envelope over the flexion",
 }
 
