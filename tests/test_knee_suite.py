@@ -511,3 +511,50 @@ def test_four_bar_load_lines_at_grid_flexions_match_the_grid() -> None:
     assert r0.gait_offset[0, 0] == pytest.approx(r0.heel_margin[0, 5], abs=1e-7)
     # and the toe line's (γ = −20° at 15°) is minus the zone's toe margin
     assert r0.gait_offset[0, 2] == pytest.approx(-r0.toe_margin[0, 15], abs=1e-7)
+
+
+@pytest.mark.parametrize(("name", "thigh", "q_ext"), [("watt2", "coupler2", 2.0),
+                                                     ("stephenson3", "EG", 2.0),
+                                                     ("stephenson1", "HG", 1.0)])
+def test_six_bar_knees_of_the_library(name: str, thigh: str, q_ext: float) -> None:
+    """The suite reads any knee description: on Watt II and Stephenson six-bars of the
+    library, the ICR over flexion is the pole of the thigh's displacement between two
+    near flexions (perpendicular bisectors of two of its joints), α and the height are
+    its offsets from the TKA line, and the load lines' offsets are the zone's margins."""
+    prog = load_linkage(name).compile()
+    x = prog.default_design()[None, :]
+    gait = {"cycle_pct": [0.0, 10.0, 70.0], "hip_flexion_deg": [20.0, -10.0, 15.0],
+            "knee_flexion_deg": [3.0, 6.0, 50.0], "swing_from_pct": 50.0, "source": "test"}
+    s = KneeSuiteSettings.from_mapping({"thigh_link": thigh, "transmission_bound_deg": None,
+                                        "flexion_step_deg": 0.05, "flexion_cap_deg": 10.0,
+                                        "zone_range_deg": [0.0, 10.0],
+                                        "hip_moment_Nm": 0.0, "gait": gait})
+    r = knee_suite(prog, x, q_ext, s, keep_joints=True)
+    assert r.max_flexion_deg[0] > 8.0 and r.joints is not None
+    j1, j2 = prog.links[thigh][:2]
+    a1, a2 = r.joints[j1][0], r.joints[j2][0]
+    ok = r.valid[0][:-1] & r.valid[0][1:]
+    cols = np.flatnonzero(ok)[::10]
+
+    def pole(p: complex, q: complex, u: complex, v: complex) -> complex:
+        # the point equidistant from p, q and from u, v (perpendicular bisectors)
+        A = np.array([[(q - p).real, (q - p).imag], [(v - u).real, (v - u).imag]])
+        b = np.array([(abs(q) ** 2 - abs(p) ** 2) / 2, (abs(v) ** 2 - abs(u) ** 2) / 2])
+        z = np.linalg.solve(A, b)
+        return complex(z[0], z[1])
+
+    for j in cols:
+        fd = pole(a1[j], a1[j + 1], a2[j], a2[j + 1])
+        mid = 0.5 * (r.icr[0, j] + r.icr[0, j + 1])
+        scale = max(1.0, abs(mid - a1[j]))
+        assert abs(fd - mid) < 1e-3 * scale, (j, fd, mid)
+    # α: the ICR's posterior offset from the TKA line, height above K
+    k = r.icr[0] - r.knee_ref[0]
+    np.testing.assert_allclose(r.alpha[0], (-(k * np.conj(r.anterior)).real
+                                            + s.alignment_offset_mm), atol=1e-9)
+    np.testing.assert_allclose(r.height[0], (k * np.conj(r.proximal)).real, atol=1e-9)
+    # stance: 3° with the heel on the floor, 6° with the toe (γ = −16°)
+    assert r.gait_offset is not None
+    c3, c6 = round(3.0 / 0.05), round(6.0 / 0.05)
+    assert r.gait_offset[0, 0] == pytest.approx(r.heel_margin[0, c3], abs=1e-6)
+    assert r.gait_offset[0, 1] == pytest.approx(-r.toe_margin[0, c6], abs=1e-6)
