@@ -481,6 +481,17 @@ def test_load_lines_beyond_the_flexion_are_nan() -> None:
     assert math.isnan(r.gait_rms[0]) and math.isnan(r.summary()["gait_offset_min_mm"][0])
 
 
+def test_hyperextension_in_stance_is_read_at_the_extension_stop() -> None:
+    prog = single_axis()
+    gait = {**GAIT_TABLE, "knee_flexion_deg": [-4.0, *GAIT_TABLE["knee_flexion_deg"][1:]]}
+    r = knee_suite(prog, prog.default_design()[None, :], math.pi / 2,
+                   KneeSuiteSettings.from_mapping({**SUITE_SA, "gait": gait}))
+    assert r.gait_offset is not None and r.gait_flexion_deg is not None
+    assert r.gait_flexion_deg[0] == 0.0 and np.isfinite(r.gait_offset[0]).all()
+    # the shank is inclined as the knee on its stop: thigh 25° − 0° > 0, heel
+    assert r.gait_heel_contact is not None and r.gait_heel_contact[0]
+
+
 def test_no_gait_no_load_lines() -> None:
     prog = single_axis()
     r = knee_suite(prog, prog.default_design()[None, :], math.pi / 2,

@@ -126,6 +126,10 @@ BAD: list[tuple[dict[str, Any], str]] = [
     ({"objective": "toe_clearance"}, "'toe_clearance' needs suite.gait"),
     ({"objective": "gait"}, "'gait' needs suite.gait"),
     ({"suite_constraints": {"gait_rms_max_mm": 50}}, "'gait_rms_max_mm' needs suite.gait"),
+    ({"objective": "gait", "suite": {"gait": {
+        "cycle_pct": [60.0, 80.0], "hip_flexion_deg": [0.0, 20.0],
+        "knee_flexion_deg": [30.0, 60.0], "swing_from_pct": 60.0, "source": "test"}}},
+     "the gait load lines need stance samples"),
     ({"suite": {"gait": "schwartz2008", "gait_margin_mm": "x"}},
      "'gait_margin_mm' must be a number in [-500, 500]"),
 ]

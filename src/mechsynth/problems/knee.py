@@ -940,6 +940,11 @@ class KneeProblem(Problem):
                 raise ValueError(f"knee: setting 'objective': {k!r} needs suite.gait "
                                  "(a hip/knee trajectory with its source, e.g. "
                                  "\"schwartz2008\")")
+        g = self.suite.gait
+        if g is not None and ("gait" in obj or "gait_rms_max_mm" in out) and not np.any(
+                g.cycle_pct < g.swing_from_pct):
+            raise ValueError("knee: the gait load lines need stance samples: suite.gait has "
+                             f"none before swing_from_pct = {g.swing_from_pct:g} %")
         self.objective = obj
         #: True when :meth:`evaluate` computes the knee suite (a suite constraint or term)
         self.suite_active = bool(out) or set(obj) != {"polode"}

@@ -1233,7 +1233,8 @@ def _stance_load_lines(program: Program, X: FloatArray, q0: FloatArray, dirs: Fl
     with no hip moment); the hip is the design's, carried by the thigh link to
     φ_k (inputs at the exact flexions, :func:`_suite`'s ``inputs_at``).  The
     offset is the ICR's distance from that line, posterior positive (the load
-    then extends the knee), in the shank frame.
+    then extends the knee), in the shank frame.  A sample in hyperextension
+    (φ_k < 0) is read at full extension, the knee on its extension stop.
 
     Returns
     -------
@@ -1248,7 +1249,8 @@ def _stance_load_lines(program: Program, X: FloatArray, q0: FloatArray, dirs: Fl
     sg = float(s.flexion_sign)
     thigh, shank = s.thigh_link, s.shank_link
     stance = g.cycle_pct < g.swing_from_pct
-    phi = np.radians(g.knee_flexion_deg[stance])
+    # a knee cannot extend past full extension: there it rests on its extension stop
+    phi = np.maximum(np.radians(g.knee_flexion_deg[stance]), 0.0)
     gamma = np.radians(g.hip_flexion_deg[stance]) - phi
     heel_contact = gamma >= 0.0
     tg, reached = inputs_at(phi)
