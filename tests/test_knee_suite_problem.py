@@ -292,3 +292,54 @@ def test_cli_run_knee_targets_gait(tmp_path: Path, capsys: pytest.CaptureFixture
                  str(tmp_path / "x")]) == 2
     err = capsys.readouterr().err
     assert "the knee takes '--targets gait'" in err and err.count("\n") == 1
+
+
+LAZY_CASES = [
+    ({"objective": "gait"}, {}),
+    ({"objective": {"polode": 1.0, "stability": 2.0}},
+     {"zone_margin_min_mm": -50.0, "clearance_gain_min_mm": 0.0}),
+    ({"objective": "toe_clearance"}, {"flexion_min_deg": 70.0}),
+    ({"objective": "height"}, {"gait_rms_max_mm": 60.0, "alpha_min_mm": 0.0}),
+    ({"objective": "flexion"}, {"toe_clearance_min_mm": 0.0}),
+]
+
+
+@pytest.mark.parametrize(("setting", "cons"), LAZY_CASES)
+def test_an_evaluation_computes_only_what_it_reads_to_the_bit(setting: dict[str, Any],
+                                                              cons: dict[str, Any],
+                                                              monkeypatch: pytest.MonkeyPatch
+                                                              ) -> None:
+    """evaluate() cuts the suite's grid to the flexions its terms and constraints read
+    and skips the transmission's refinement: the same f and g as the whole suite."""
+    kw = {**setting, "suite": {"gait": "schwartz2008"}, "suite_constraints": cons,
+          "stroke_ends": "solved"}
+    lazy, full = KneeProblem(**kw), KneeProblem(**kw)
+    monkeypatch.setattr(full, "_suite_of",
+                        lambda F, keep_joints=False, terms=None: KneeProblem._suite_of(
+                            full, F, keep_joints))
+    rng = np.random.default_rng(7)
+    X = lazy.lower + rng.random((40, lazy.dim)) * (lazy.upper - lazy.lower)
+    x4 = table4(lazy)
+    X[:15] = x4 + rng.normal(0.0, 0.3, size=(15, lazy.dim)) * (np.arange(lazy.dim) < 11)
+    a, b = lazy.evaluate(X), full.evaluate(X)
+    assert np.isfinite(a.f).sum() >= 10
+    np.testing.assert_array_equal(a.f, b.f)
+    np.testing.assert_array_equal(a.g, b.g)
+    terms = ["polode", "stability", "clearance", "gait"]
+    Fa, ea = lazy.evaluate_terms(X, terms)
+    Fb, eb = full.evaluate_terms(X, terms)
+    np.testing.assert_array_equal(Fa, Fb)
+    np.testing.assert_array_equal(ea.g, eb.g)
+
+
+def test_the_suite_grid_an_evaluation_needs() -> None:
+    p = KneeProblem(objective="gait", suite={"gait": "schwartz2008"})
+    assert p._suite_upto(["gait"]) == 0.0
+    assert p._suite_upto(["stability", "zone"]) == 15.0
+    assert p._suite_upto(["clearance"]) == 60.0
+    assert p.suite.gait is not None
+    assert p._suite_upto(["toe_clearance"]) == float(np.max(p.suite.gait.knee_flexion_deg))
+    assert p._suite_upto(["height"]) is None
+    su = p._suite_of(p.full_design(table4(p)[None, :]), terms=["gait"])
+    assert su.flexion_deg.size == 2 and su.toe_clearance is None
+    assert np.isnan(su.transmission_flexion_deg).all() and np.isnan(su.clearance_gain()).all()

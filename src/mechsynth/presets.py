@@ -61,10 +61,11 @@ KNEE_SOLVED_BUDGET = 300_000
 
 #: lshade's budget on the knee when its evaluation computes the knee suite (a suite
 #: objective term such as ``gait``, or a suite constraint), unless the run sets one:
-#: the suite traces each design's flexion from extension and costs about 20 plain
-#: evaluations (0.8 ms a design at batch 50 against 0.04 ms).  Measured (README,
+#: the suite traces each design's flexion from extension and costs about 11 plain
+#: evaluations (0.47 ms a design at batch 50 against 0.04 ms).  Measured (README,
 #: "Polode targets from the gait"; ``mechsynth run knee --targets gait``, seeds 1-6):
-#: 30,000 evaluations reach a load-line RMS of 40.9-45.8 mm (median 42.9) in 14-46 s.
+#: 30,000 evaluations reach a load-line RMS of 40.9-45.8 mm (median 42.9) in 8-18 s;
+#: 100,000 and 300,000 no better.
 KNEE_SUITE_BUDGET = 30_000
 
 #: lshade on the knee's four-bar formulation (13 variables), which declares x0 its

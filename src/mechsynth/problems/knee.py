@@ -958,10 +958,38 @@ class KneeProblem(Problem):
         return self._suite_of(self.full_design(np.atleast_2d(np.asarray(X, dtype=float))),
                               keep_joints)
 
-    def _suite_of(self, F: NDArray[np.float64], keep_joints: bool = False) -> SuiteResult:
-        """:meth:`knee_suite` of full design vectors (:meth:`full_design`)."""
+    def _suite_of(self, F: NDArray[np.float64], keep_joints: bool = False,
+                  terms: Sequence[str] | None = None) -> SuiteResult:
+        """:meth:`knee_suite` of full design vectors (:meth:`full_design`); with
+        ``terms``, only what those objective terms and the suite constraints read
+        (:meth:`_suite_upto`), for an evaluation."""
+        if terms is None:
+            return knee_suite(self.program, F[:, : self._ncols], F[:, self._th2.start],
+                              self.suite, keep_joints=keep_joints)
         return knee_suite(self.program, F[:, : self._ncols], F[:, self._th2.start],
-                          self.suite, keep_joints=keep_joints)
+                          self.suite, keep_joints=keep_joints,
+                          upto_deg=self._suite_upto(terms), transmission=False)
+
+    def _suite_upto(self, terms: Sequence[str]) -> float | None:
+        """The largest flexion (deg) of the suite's grid that ``terms`` and the suite
+        constraints read; None: the whole grid (the envelope reads every column).
+        No objective term or suite constraint reads the transmission's flexion."""
+        st = self.suite
+        reads = {"stability": st.stability_range_deg[1], "alpha_min_mm": st.stability_range_deg[1],
+                 "zone": st.zone_range_deg[1], "zone_margin_min_mm": st.zone_range_deg[1],
+                 "clearance": st.swing_flexion_deg,
+                 "clearance_gain_min_mm": st.swing_flexion_deg,
+                 "flexion": 0.0, "flexion_min_deg": 0.0, "gait": 0.0, "gait_rms_max_mm": 0.0,
+                 "polode": 0.0}
+        if st.gait is not None:
+            reads["toe_clearance"] = reads["toe_clearance_min_mm"] = max(
+                0.0, float(np.max(st.gait.knee_flexion_deg)))
+        upto = 0.0
+        for k in (*terms, *self.suite_constraints):
+            if k not in reads:  # height, envelope: every column
+                return None
+            upto = max(upto, reads[k])
+        return upto
 
     def _objective_of(self, pop: _Population) -> NDArray[np.float64]:
         """The weighted objective of :attr:`objective` (each term minimised)."""
@@ -1164,7 +1192,7 @@ class KneeProblem(Problem):
             pop = _Population(self, X)
             if not self.suite_active:
                 return pop.f, self.constraint_set.evaluate(pop, pop.n)
-            pop.suite = self._suite_of(X)
+            pop.suite = self._suite_of(X, terms=list(self.objective))
             return self._objective_of(pop), self.constraint_set.evaluate(pop, pop.n)
 
     def evaluate_terms(self, X: ArrayLike, terms: Sequence[str]) -> tuple[
@@ -1208,7 +1236,7 @@ class KneeProblem(Problem):
             with np.errstate(**_QUIET):
                 pop = _Population(self, Xc)
                 if need_suite:
-                    pop.suite = self._suite_of(Xc)
+                    pop.suite = self._suite_of(Xc, terms=[*self.objective, *terms])
                 cols = [pop.f if t == "polode" else _objective_term(pop.suite, t)
                         for t in terms]
                 Fs.append(np.column_stack(cols) if cols else np.zeros((pop.n, 0)))

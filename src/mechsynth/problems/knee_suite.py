@@ -741,9 +741,12 @@ class SuiteResult:
         return int(self.max_flexion_deg.shape[0])
 
     def at(self, curve: FloatArray, deg: float) -> FloatArray:
-        """A curve (n, J) at flexion ``deg`` (linear between grid points), NaN beyond reach."""
+        """A curve (n, J) at flexion ``deg`` (linear between grid points), NaN beyond reach
+        (and beyond a grid computed only part of the way, ``knee_suite(upto_deg=…)``)."""
         step = float(self.flexion_deg[1] - self.flexion_deg[0])
         u = deg / step
+        if u > self.flexion_deg.size - 1 + 1e-9:
+            return np.full(curve.shape[0], np.nan)
         i = int(min(math.floor(u + 1e-9), self.flexion_deg.size - 1))
         t = u - i
         if t <= 1e-9 or i + 1 >= self.flexion_deg.size:
@@ -877,7 +880,8 @@ def _assembly_fail(m: Motion) -> tuple[NDArray[np.bool_], NDArray[np.int64], lis
 
 def knee_suite(program: Program, X: ArrayLike, q_ext: ArrayLike,
                settings: KneeSuiteSettings | None = None, *,
-               direction: ArrayLike | None = None, keep_joints: bool = False) -> SuiteResult:
+               direction: ArrayLike | None = None, keep_joints: bool = False,
+               upto_deg: float | None = None, transmission: bool = True) -> SuiteResult:
     """The knee suite of a population of designs of a knee description.
 
     Parameters
@@ -897,6 +901,15 @@ def knee_suite(program: Program, X: ArrayLike, q_ext: ArrayLike,
     keep_joints : bool
         Keep every joint over the flexion grid (:attr:`SuiteResult.joints`; for a
         report of a few designs).
+    upto_deg : float, optional
+        Compute the flexion grid only up to this flexion (and one step beyond),
+        for an evaluation that reads no metric past it: the curves then end there
+        and the envelope covers only those columns.  Every value computed is the
+        full grid's, to the bit (each grid column is mapped on its own).
+    transmission : bool
+        Refine where a transmission angle leaves its bound
+        (:attr:`SuiteResult.transmission_flexion_deg`); False: NaN, for an
+        evaluation that does not read it.
 
     Returns
     -------
@@ -921,11 +934,12 @@ def knee_suite(program: Program, X: ArrayLike, q_ext: ArrayLike,
     n = X.shape[0]
     q0 = np.broadcast_to(np.asarray(q_ext, dtype=float), (n,)).astype(float)
     with np.errstate(**_QUIET):
-        return _suite(program, X, q0, s, direction, keep_joints)
+        return _suite(program, X, q0, s, direction, keep_joints, upto_deg, transmission)
 
 
 def _suite(program: Program, X: FloatArray, q0: FloatArray, s: KneeSuiteSettings,
-           direction: ArrayLike | None, keep_joints: bool) -> SuiteResult:
+           direction: ArrayLike | None, keep_joints: bool, upto_deg: float | None = None,
+           transmission: bool = True) -> SuiteResult:
     n = X.shape[0]
     thigh, shank = s.thigh_link, s.shank_link
     sg = float(s.flexion_sign)
@@ -1024,7 +1038,9 @@ def _suite(program: Program, X: FloatArray, q0: FloatArray, s: KneeSuiteSettings
     t_lo, phi_lo, _ = refine(kstar, partial, False)
     phi_star = np.where(kstar >= 0, np.minimum(phi_lo, cap), np.nan)
     max_flex = phi_star
-    if s.transmission_bound_deg is not None and rrr:
+    if not transmission:
+        mu_flex = np.full(n, np.nan)
+    elif s.transmission_bound_deg is not None and rrr:
         _, phi_mu, _ = refine(kmu, mu_partial, True)
         mu_flex = np.where(kmu >= kstar, phi_star, np.where(kmu >= 0, phi_mu, 0.0))
         mu_flex = np.where(kstar >= 0, np.minimum(mu_flex, phi_star), np.nan)
@@ -1034,6 +1050,8 @@ def _suite(program: Program, X: FloatArray, q0: FloatArray, s: KneeSuiteSettings
     # ---- the flexion grid -> inputs
     step = math.radians(s.flexion_step_deg)
     J = math.floor(s.flexion_cap_deg / s.flexion_step_deg + 1e-9) + 1
+    if upto_deg is not None:
+        J = min(J, max(math.ceil(upto_deg / s.flexion_step_deg - 1e-9), 0) + 2)
     fgrid = step * np.arange(J)
     BIG = 100.0
     Phi = np.where(prefix, phi, BIG)
@@ -1209,7 +1227,9 @@ def _suite(program: Program, X: FloatArray, q0: FloatArray, s: KneeSuiteSettings
         joints={k: masked(v) for k, v in joints.items()} if keep_joints else None,
         **gait_parts,
     )
-    if s.gait is not None:
+    if s.gait is not None and (upto_deg is None or np.degrees(fgrid[-1]) >= float(
+            np.max(s.gait.knee_flexion_deg))):
+        # (a grid cut short, upto_deg, may not reach the trajectory: then not computed)
         tc, tcs = swing_toe_clearance(res, s.gait)
         swing = s.gait.cycle_pct >= s.gait.swing_from_pct
         res.toe_clearance, res.toe_clearance_single = tc, tcs
