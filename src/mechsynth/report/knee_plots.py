@@ -227,7 +227,8 @@ def plot_knee(report: Mapping[str, Any] | DesignReport, path: str | os.PathLike[
     ax.set_xlabel("flexion [deg]")
     ax.set_ylabel("[mm] (symmetric log beyond ±10)")
     ax.set_title("(c) stability over flexion")
-    ax.legend(loc="best", fontsize=7)
+    # see-through: the gait's markers may lie under it
+    ax.legend(loc="best", fontsize=6.5, framealpha=0.55)
     ax2 = ax.twinx()
     ax2.plot(fl, _arr(ks["icr_height_mm"]), color="tab:orange", lw=0.9)
     ax2.set_yscale("symlog", linthresh=10.0)
