@@ -626,6 +626,14 @@ class KneeProblem(Problem):
         loses r6 and r7 (17 variables), :meth:`full_design` gives the paper's 19,
         and the constraints of eqs. 9–14 stay as the check.  Six-bar with
         ``inactive_joints="collinear"`` only.
+    timing : {"variables", "solved"}
+        "variables" (default): the crank angles θ2², …, θ2⁵ of the inner points
+        are design variables.  "solved" (with ``stroke_ends="solved"``): an
+        optimiser that reads ``search_view()`` searches the other 13 variables
+        and solves those four per design, in stroke order, as the closest points
+        of the ICR along the stroke
+        (:class:`~mechsynth.problems.knee_timing.KneeTimingView`); the design
+        vector, the result and the report are the 17-variable problem's.
     suite : mapping, optional
         The knee suite's leg, alignment and metric settings
         (:class:`~mechsynth.problems.knee_suite.KneeSuiteSettings`, keys as its
@@ -689,6 +697,7 @@ class KneeProblem(Problem):
         flexion_tol: float = 1e-4,
         inactive_tol: float = 1e-4,
         stroke_ends: str = "variables",
+        timing: str = "variables",
         suite: Mapping[str, Any] | KneeSuiteSettings | None = None,
         suite_constraints: Mapping[str, Any] | None = None,
         objective: str | Mapping[str, float] | None = None,
@@ -790,6 +799,14 @@ class KneeProblem(Problem):
                 f"{formulation!r}, inactive_joints {inactive_joints!r}")
         #: "solved": θ2^1, θ2^6 and r6, r7 solved per design (:mod:`.knee_ends`)
         self.stroke_ends = stroke_ends
+        if timing not in ("variables", "solved"):
+            raise ValueError("knee: setting 'timing' must be 'variables' or 'solved', got "
+                             f"{timing!r}")
+        if timing == "solved" and stroke_ends != "solved":
+            raise ValueError("knee: setting 'timing' = 'solved' solves the inner points' crank "
+                             "angles along the solved stroke: it needs stroke_ends = 'solved'")
+        #: "solved": θ2^2 … θ2^5 solved per design by :meth:`search_view`
+        self.timing = timing
 
         n_len = 4 if self.fourbar else 10
         self.variables = FOURBAR_VARIABLES if self.fourbar else VARIABLES
@@ -859,6 +876,7 @@ class KneeProblem(Problem):
             "flexion_tol": self.flexion_tol,
             "inactive_tol": self.inactive_tol,
             **({"stroke_ends": self.stroke_ends} if self.stroke_ends != "variables" else {}),
+            **({"timing": self.timing} if self.timing != "variables" else {}),
             # the knee suite's settings only where they are given (the seed problem's
             # settings stay as they were)
             **({"suite": self._suite_given} if self._suite_given is not None else {}),
@@ -1313,6 +1331,16 @@ class KneeProblem(Problem):
                     "'mechsynth run knee': evaluate it with --stroke-ends solved, or pass its "
                     "result.json, which carries its settings)") from None
             raise
+
+    def search_view(self) -> Any:
+        """With ``timing = "solved"``: the problem over its variables less θ2², …, θ2⁵,
+        those solved per design (:class:`~mechsynth.problems.knee_timing.KneeTimingView`);
+        else None."""
+        if self.timing != "solved":
+            return None
+        from .knee_timing import KneeTimingView
+
+        return KneeTimingView(self)
 
     @property
     def strata(self) -> tuple[int, ...] | None:
