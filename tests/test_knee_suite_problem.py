@@ -343,3 +343,52 @@ def test_the_suite_grid_an_evaluation_needs() -> None:
     su = p._suite_of(p.full_design(table4(p)[None, :]), terms=["gait"])
     assert su.flexion_deg.size == 2 and su.toe_clearance is None
     assert np.isnan(su.transmission_flexion_deg).all() and np.isnan(su.clearance_gain()).all()
+
+
+def test_cli_objective_and_require_on_the_knee(tmp_path: Path,
+                                               capsys: pytest.CaptureFixture[str]) -> None:
+    """``--objective`` and ``--require``: the knee-suite objective and constraints on the
+    command line, the same settings a problem file gives (and the normative gait where a
+    term or constraint needs one); evaluate takes them too."""
+    out = tmp_path / "r"
+    assert main(["run", "knee", "--objective", "polode=1,stability=100", "--require",
+                 "alpha_min_mm=5,toe_clearance_min_mm=0", "--max-evals", "400", "--out",
+                 str(out), "-q", "--no-plot"]) == 0
+    data = json.loads((out / "result.json").read_text())
+    ps = data["problem_settings"]
+    assert ps["objective"] == {"polode": 1.0, "stability": 100.0}
+    assert ps["suite_constraints"] == {"alpha_min_mm": 5.0, "toe_clearance_min_mm": 0.0}
+    assert ps["suite"]["gait"] == "schwartz2008"
+    names = {c["name"] for c in data["constraints"]}
+    assert {"knee_stability", "knee_toe_clearance"} <= names
+    # the same problem as from a problem file
+    text = ('[problem]\ntype = "knee"\nstroke_ends = "solved"\n'
+            'objective = { polode = 1.0, stability = 100.0 }\n'
+            'suite_constraints = { alpha_min_mm = 5.0, toe_clearance_min_mm = 0.0 }\n'
+            '[problem.suite]\ngait = "schwartz2008"\n[units]\nlength = "mm"\nangle = "rad"\n')
+    spec = parse_problem_text(text, base_dir=tmp_path)
+    p = spec.problem
+    x = p.design_vector(data["design"])
+    assert p.evaluate(x[None, :]).f[0] == pytest.approx(data["objective"], rel=1e-12)
+    capsys.readouterr()
+    design = tmp_path / "d.json"
+    design.write_text(json.dumps(data["design"]))
+    assert main(["evaluate", "knee", "--design", str(design), "--stroke-ends", "solved",
+                 "--objective", "polode=1,stability=100", "--require",
+                 "alpha_min_mm=5,toe_clearance_min_mm=0", "--json"]) == 0
+    ev = json.loads(capsys.readouterr().out)
+    assert ev["objective"] == pytest.approx(data["objective"], rel=1e-12)
+
+
+@pytest.mark.parametrize(("args", "msg"), [
+    (["--require", "alpha=3"], "unknown key 'alpha'"),
+    (["--require", "alpha_min_mm"], "expected KEY=VALUE"),
+    (["--objective", "polode=x"], "'x' is not a number"),
+    (["--objective", "speed"], "unknown term 'speed'"),
+    (["--targets", "gait", "--objective", "gait"], "instead of both"),
+])
+def test_cli_knee_objective_errors(args: list[str], msg: str, tmp_path: Path,
+                                   capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["run", "knee", *args, "-q", "--out", str(tmp_path / "x")]) == 2
+    err = capsys.readouterr().err
+    assert msg in err and err.count("\n") == 1 and "Traceback" not in err

@@ -44,19 +44,52 @@ def _console(quiet: bool = False, stderr: bool = False) -> Console:
 
 # ----------------------------------------------------------------- building
 def _problem_settings(name: str, **opts: Any) -> dict[str, Any]:
-    """CLI options that apply to a problem, as its constructor settings."""
+    """CLI options that apply to a problem, as its constructor settings (the knee's
+    ``--objective`` and ``--require`` as its ``objective`` and ``suite_constraints``,
+    with the normative gait where a term or constraint needs one)."""
     allowed = {
-        "knee": ("length_max", "pivot_box", "stroke_ends"),
+        "knee": ("length_max", "pivot_box", "stroke_ends", "objective", "require"),
         "biped": ("length_max", "cranks"),
     }.get(name, ())
-    out = {}
+    out: dict[str, Any] = {}
     for k, v in opts.items():
         if v is None:
             continue
         if k not in allowed:
             flag = "--" + k.replace("_", "-")
             raise UserError(f"option {flag} does not apply to problem '{name}'")
-        out[k] = v
+        if k == "objective":
+            out["objective"] = _pairs(v, "--objective", value_needed=False)
+        elif k == "require":
+            out["suite_constraints"] = _pairs(v, "--require", value_needed=True)
+        else:
+            out[k] = v
+    from .problems.knee_suite import GAIT_TERMS
+
+    if any(t in GAIT_TERMS for t in out.get("objective", {})) or any(
+            c in ("toe_clearance_min_mm", "gait_rms_max_mm")
+            for c in out.get("suite_constraints", {})):
+        out["suite"] = {"gait": "schwartz2008"}
+    return out
+
+
+def _pairs(text: str, option: str, value_needed: bool) -> dict[str, float]:
+    """``"a=1,b=2.5,c"`` as {name: value}; a bare name is 1.0 unless a value is needed."""
+    out: dict[str, float] = {}
+    for part in (p.strip() for p in text.split(",")):
+        if not part:
+            continue
+        key, eq, val = part.partition("=")
+        key = key.strip()
+        if not key or (value_needed and not eq):
+            form = "KEY=VALUE,..." if value_needed else "TERM[=WEIGHT],..."
+            raise UserError(f"{option} {text!r}: expected {form}, got {part!r}")
+        try:
+            out[key] = float(val) if eq else 1.0
+        except ValueError:
+            raise UserError(f"{option} {text!r}: {val!r} is not a number") from None
+    if not out:
+        raise UserError(f"{option}: nothing given")
     return out
 
 
@@ -70,6 +103,16 @@ def _knee_targets(problem: str, targets: str | None) -> dict[str, Any]:
                         "through the stance load lines of the normative gait, Schwartz et "
                         "al. 2008) or no --targets (Radcliffe's six polode points, seed 000)")
     return {"objective": "gait", "suite": {"gait": "schwartz2008"}}
+
+
+def _merge_gait(settings: dict[str, Any], knee_gait: dict[str, Any]) -> None:
+    """``--targets gait``'s settings into the knee's CLI settings (one objective only)."""
+    if not knee_gait:
+        return
+    if "objective" in settings:
+        raise UserError("--targets gait sets the objective (the gait term): give --objective "
+                        "gait=1,... instead of both")
+    settings.update(knee_gait)
 
 
 def build_problem(name: str, **settings: Any) -> Problem:
@@ -247,6 +290,15 @@ _problem_options = [
                  help="Knee: eqs. 9-14 as constraints on the paper's 19 variables, or "
                       "solved per design (theta2_1, theta2_6 at the collinear crank angles, "
                       "r6, r7 in closed form: 17 variables)  [default: variables]"),
+    click.option("--objective", metavar="TERM[=W],...",
+                 help="Knee: the objective, a knee-suite term or a weighted sum, e.g. "
+                      "'polode=1,stability=100' (polode, stability, zone, flexion, "
+                      "clearance, toe_clearance, height, gait)  [default: polode]"),
+    click.option("--require", metavar="KEY=VALUE,...",
+                 help="Knee: knee-suite constraints, e.g. 'alpha_min_mm=10,flexion_min_deg="
+                      "120' (alpha_min_mm, zone_margin_min_mm, flexion_min_deg, "
+                      "clearance_gain_min_mm, toe_clearance_min_mm, gait_rms_max_mm; the "
+                      "envelope needs a problem file)."),
 ]
 
 _path_options = [
@@ -542,7 +594,8 @@ def _save_pictures(data: dict[str, Any], folder: Path, unit: str) -> list[Path]:
 def run_cmd(target: str, algorithm: str | None, seed: int, population: int | None,
             generations: int | None, cr: float | None, max_evals: int | None,
             max_time: float | None, length_max: float | None, pivot_box: float | None,
-            cranks: str | None, stroke_ends: str | None, targets: str | None,
+            cranks: str | None, stroke_ends: str | None, objective: str | None,
+            require: str | None, targets: str | None,
             timing: str | None, unit: str | None,
             linkage: str | None, tracked: str | None,
             out: str | None, force: bool, allow_roots: tuple[str, ...], quiet: bool,
@@ -565,6 +618,7 @@ def run_cmd(target: str, algorithm: str | None, seed: int, population: int | Non
 
         given = [f for f, v in (("--length-max", length_max), ("--pivot-box", pivot_box),
                                  ("--cranks", cranks), ("--stroke-ends", stroke_ends),
+                                 ("--objective", objective), ("--require", require),
                                  ("--targets", targets),
                                  ("--timing", timing), ("--unit", unit),
                                  ("--linkage", linkage), ("--tracked", tracked),
@@ -586,9 +640,9 @@ def run_cmd(target: str, algorithm: str | None, seed: int, population: int | Non
         raise UserError("--allow-root applies to a problem FILE.toml only")
     elif target == "path":
         if length_max is not None or pivot_box is not None or cranks is not None or (
-                stroke_ends is not None):
-            raise UserError("--length-max/--pivot-box/--cranks/--stroke-ends do not apply to "
-                            "'path'; use a "
+                stroke_ends is not None or objective is not None or require is not None):
+            raise UserError("--length-max/--pivot-box/--cranks/--stroke-ends/--objective/"
+                            "--require do not apply to 'path'; use a "
                             "problem file's [bounds] (mechsynth example path)")
         if any(v is not None for v in task_opts.values()):
             raise UserError("--angle-unit/--link/--output-link/--function/--match/... apply to "
@@ -596,9 +650,9 @@ def run_cmd(target: str, algorithm: str | None, seed: int, population: int | Non
         problem = _path_from_cli(targets, timing, unit, err, linkage, tracked)
     elif target in ("motion", "function", "curve"):
         if length_max is not None or pivot_box is not None or cranks is not None or (
-                stroke_ends is not None):
-            raise UserError(f"--length-max/--pivot-box/--cranks/--stroke-ends do not apply to "
-                            f"'{target}'")
+                stroke_ends is not None or objective is not None or require is not None):
+            raise UserError(f"--length-max/--pivot-box/--cranks/--stroke-ends/--objective/"
+                            f"--require do not apply to '{target}'")
         problem = _task_from_cli(target, targets, timing, unit, linkage, tracked, task_opts,
                                  err)
     else:
@@ -614,8 +668,9 @@ def run_cmd(target: str, algorithm: str | None, seed: int, population: int | Non
         from .presets import problem_defaults
 
         settings = _problem_settings(target, length_max=length_max, pivot_box=pivot_box,
-                                     cranks=cranks, stroke_ends=stroke_ends)
-        settings.update(knee_gait)
+                                     cranks=cranks, stroke_ends=stroke_ends,
+                                     objective=objective, require=require)
+        _merge_gait(settings, knee_gait)
         problem = build_problem(target, **{**problem_defaults(target, algorithm), **settings})
     algorithm = algorithm or DEFAULT_ALGORITHM.get(problem.name, "lshade")
     from .presets import algorithm_defaults
@@ -777,7 +832,7 @@ def _settings_for_evaluate(path: str, data: Any, name: str,
 @click.option("--plot", type=click.Path(dir_okay=False), help="Write the picture to this PNG.")
 def evaluate_cmd(problem_name: str, design_file: str, length_max: float | None,
                  pivot_box: float | None, cranks: str | None, stroke_ends: str | None,
-                 targets: str | None,
+                 objective: str | None, require: str | None, targets: str | None,
                  timing: str | None, unit: str | None, linkage: str | None,
                  tracked: str | None, as_json: bool, plot: str | None) -> None:
     """Evaluate a given design (named variables) and print its report.
@@ -798,9 +853,9 @@ def evaluate_cmd(problem_name: str, design_file: str, length_max: float | None,
     data = _read_json(design_file, "design file")
     if problem_name == "path":
         if length_max is not None or pivot_box is not None or cranks is not None or (
-                stroke_ends is not None):
-            raise UserError("--length-max/--pivot-box/--cranks/--stroke-ends do not apply to "
-                            "'path'")
+                stroke_ends is not None or objective is not None or require is not None):
+            raise UserError("--length-max/--pivot-box/--cranks/--stroke-ends/--objective/"
+                            "--require do not apply to 'path'")
         stored = isinstance(data, dict) and isinstance(data.get("problem_settings"), dict)
         if targets or not stored:
             if not targets:
@@ -820,9 +875,10 @@ def evaluate_cmd(problem_name: str, design_file: str, length_max: float | None,
                             "'path' problem only (and --targets gait to the knee)")
         cli_settings = _problem_settings(problem_name, length_max=length_max,
                                          pivot_box=pivot_box, cranks=cranks,
-                                         stroke_ends=stroke_ends)
-        gait_suite = knee_gait.pop("suite", None)
-        cli_settings.update(knee_gait)
+                                         stroke_ends=stroke_ends, objective=objective,
+                                         require=require)
+        _merge_gait(cli_settings, knee_gait)
+        gait_suite = cli_settings.pop("suite", None)
         settings = _settings_for_evaluate(design_file, data, problem_name, cli_settings, err)
         if gait_suite is not None:  # the stored suite, with a gait trajectory if it had none
             settings["suite"] = {**gait_suite, **(settings.get("suite") or {})}
