@@ -132,8 +132,11 @@ def budgeted(cmd: str) -> str:
     if words[:3] == ["mechsynth", "front", "knee"] and "--levels" in words:
         return cmd + " --max-evals 14000 --level-evals 1000"  # the least budgets
     if words[:3] == ["mechsynth", "front", "knee"] and "--objectives" in words:
-        # the term anchors' least budget, and the least of the default ε levels
-        return cmd + " --max-evals 14000 --level-evals 1000"
+        # the term anchors' least budget (2,000 each out of their 0.3 share: 7,000 per
+        # term other than the polode, whose anchor has its own), the least ε levels
+        terms = words[words.index("--objectives") + 1].split(",")
+        anchors = max(1, len([t for t in terms if t != "polode"]))
+        return cmd + f" --max-evals {7000 * anchors} --level-evals 1000"
     if words[:3] == ["mechsynth", "front", "knee"]:
         return cmd + " --bounds 60,80 --max-evals 4000"
     if words[:2] == ["mechsynth", "animate"] and "--frames" not in words:
